@@ -1,0 +1,90 @@
+cmake_minimum_required(VERSION 3.20)
+project(oscillon VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+add_compile_options(-Wall -Wextra)
+
+find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+find_package(GTest REQUIRED)
+find_package(Threads REQUIRED)
+
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE OSC_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT OSC_GIT_COMMIT)
+  set(OSC_GIT_COMMIT "unknown")
+endif()
+
+# Dependencies run one way: core <- physics <- events <- sim (the engine);
+# core <- analysis; core <- io; app uses them all.
+add_library(oscillon_core INTERFACE)
+target_include_directories(oscillon_core INTERFACE src)
+target_link_libraries(oscillon_core INTERFACE fmt::fmt)
+
+file(GLOB ENGINE_SRC CONFIGURE_DEPENDS src/physics/*.cpp src/events/*.cpp src/sim/*.cpp)
+add_library(oscillon_engine STATIC ${ENGINE_SRC})
+target_link_libraries(oscillon_engine PUBLIC oscillon_core)
+
+file(GLOB ANALYSIS_SRC CONFIGURE_DEPENDS src/analysis/*.cpp)
+add_library(oscillon_analysis STATIC ${ANALYSIS_SRC})
+target_link_libraries(oscillon_analysis PUBLIC oscillon_core PkgConfig::FFTW3)
+
+file(GLOB IO_SRC CONFIGURE_DEPENDS src/io/*.cpp)
+add_library(oscillon_io STATIC ${IO_SRC})
+target_include_directories(oscillon_io PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(oscillon_io PUBLIC oscillon_core tomlplusplus::tomlplusplus
+                      nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES} PNG::PNG)
+target_compile_definitions(oscillon_io PUBLIC OSC_VERSION="${PROJECT_VERSION}"
+                           OSC_GIT_COMMIT="${OSC_GIT_COMMIT}")
+
+file(GLOB APP_SRC CONFIGURE_DEPENDS src/app/*.cpp)
+if(APP_SRC)
+  add_executable(oscillon ${APP_SRC})
+  target_link_libraries(oscillon PRIVATE oscillon_engine oscillon_analysis oscillon_io CLI11::CLI11
+                        Threads::Threads)
+endif()
+
+enable_testing()
+include(GoogleTest)
+# One test executable per file; tests/physics are labelled "physics".
+# A test file links only the layer its name starts with (test_engine_*, test_analysis_*,
+# test_io_*), so each layer's tests build on their own.
+foreach(kind unit physics)
+  file(GLOB TEST_SRC CONFIGURE_DEPENDS tests/${kind}/*.cpp)
+  foreach(src ${TEST_SRC})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${kind}_${name} ${src})
+    if(name MATCHES "^test_analysis_")
+      set(layer oscillon_analysis)
+    elseif(name MATCHES "^test_io_")
+      set(layer oscillon_io)
+    elseif(name MATCHES "^test_engine_")
+      set(layer oscillon_engine)
+    else()
+      set(layer oscillon_engine oscillon_analysis oscillon_io)
+    endif()
+    target_link_libraries(${kind}_${name} PRIVATE ${layer} GTest::gtest_main)
+    target_include_directories(${kind}_${name} PRIVATE tests ${HDF5_INCLUDE_DIRS})
+    gtest_discover_tests(${kind}_${name} PROPERTIES LABELS ${kind} DISCOVERY_TIMEOUT 60)
+  endforeach()
+endforeach()
+
+# End-to-end tests run the real binary (tests/e2e/*.sh and *.py).
+file(GLOB E2E_TESTS CONFIGURE_DEPENDS tests/e2e/test_*.sh)
+foreach(t ${E2E_TESTS})
+  get_filename_component(name ${t} NAME_WE)
+  add_test(NAME e2e_${name} COMMAND bash ${t} $<TARGET_FILE:oscillon> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(e2e_${name} PROPERTIES LABELS e2e TIMEOUT 900)
+endforeach()

@@ -1,0 +1,47 @@
+#pragma once
+// Time-of-contact solvers: pure functions of the current state, unit-tested on their own.
+// All return a delay dt >= 0 from "now", or kNever. A contact is only ever reported for bodies
+// that approach each other (Bannerman et al. 2014): overlapping and approaching -> 0,
+// overlapping and receding -> no event.
+#include <limits>
+
+#include "core/vec3.hpp"
+
+namespace osc::physics {
+
+inline constexpr double kNever = std::numeric_limits<double>::infinity();
+
+// Two free grains (gravity cancels in the relative motion, so |r + v t| = sigma is a quadratic).
+// r = r1 - r2, v = v1 - v2. Cancellation-free root.
+double pair_contact_time(const Vec3& r, const Vec3& v, double sigma);
+
+// A grain closing on a fixed plane: gap >= 0 is the distance still to go, closing_speed > 0 when
+// approaching. Used for rigid sidewalls (they move only vertically with the container).
+double plane_contact_time(double gap, double closing_speed);
+
+// A horizontal plane oscillating as z_w(t) = offset + A sin(phase0 + omega t), for a grain in
+// free fall z(t) = z + vz t - g t^2 / 2. side = +1: grain above the plane (the plate), -1: grain
+// below it (the lid). Contact when side (z(t) - z_w(t)) - radius = 0 while approaching.
+struct OscillatingPlane {
+  double offset = 0.0;
+  double A = 0.0;
+  double omega = 0.0;
+  double phase0 = 0.0;
+  int side = +1;
+};
+
+// The earliest contact in [0, horizon]; kNever if none. Guaranteed first root: steps forward by
+// the largest delay for which the gap provably stays positive, using |gap''| <= g + A omega^2,
+// after skipping analytically to the time the grain enters the slab the plane can reach.
+// Throws std::runtime_error if it cannot conclude (never silently misses a contact).
+double oscillating_plane_contact_time(double z, double vz, double g, double radius,
+                                      const OscillatingPlane& plane, double horizon);
+
+// Leaving the interval [lo, hi] moving linearly at speed v (cell crossings in x and y).
+double linear_exit_time(double x, double v, double lo, double hi);
+
+// Leaving [lo, hi] in free fall z(t) = z + vz t - g t^2/2 (cell crossings in z). lo may be
+// -infinity and hi +infinity.
+double vertical_exit_time(double z, double vz, double g, double lo, double hi);
+
+}  // namespace osc::physics

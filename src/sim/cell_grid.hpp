@@ -1,0 +1,94 @@
+#pragma once
+// Axis-aligned cell lists of side >= sigma over the box. x and y are periodic or walled; z is
+// either periodic (bulk tests) or open: the lowest layer extends down to -infinity and the top
+// layer up to +infinity, so a grain may fly arbitrarily high and is still found.
+// Membership is a doubly linked list per cell (O(1) moves).
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace osc::sim {
+
+struct CellCoord {
+  std::int32_t c = -1;          // linear index
+  std::int16_t ix = 0, iy = 0, iz = 0;
+};
+
+class CellGrid {
+ public:
+  struct Spec {
+    std::array<double, 3> length{1, 1, 1};   // box lengths; length[2] = layer span if open in z
+    std::array<bool, 3> periodic{true, true, true};
+    double z_origin = 0.0;                   // bottom of layer 0 (its lower face is -inf if open)
+    double min_side = 1.0;                   // sigma
+    std::int64_t max_cells = 1 << 24;
+  };
+
+  void build(const Spec& spec, std::int32_t n_grains);
+
+  std::int32_t count(int axis) const { return n_[axis]; }
+  double side(int axis) const { return w_[axis]; }
+  bool periodic(int axis) const { return periodic_[axis]; }
+
+  // Cell that contains position r (clamped into the grid).
+  CellCoord locate(const Vec3& r) const;
+  CellCoord coord(std::int32_t ix, std::int32_t iy, std::int32_t iz) const {
+    return {static_cast<std::int32_t>((iz * n_[1] + iy) * n_[0] + ix), static_cast<std::int16_t>(ix),
+            static_cast<std::int16_t>(iy), static_cast<std::int16_t>(iz)};
+  }
+  // Lower and upper face of cell index k along an axis (+-infinity at the open ends of z).
+  double lower(int axis, std::int32_t k) const {
+    if (axis == 2 && !periodic_[2] && k == 0) return -std::numeric_limits<double>::infinity();
+    return origin_[axis] + k * w_[axis];
+  }
+  double upper(int axis, std::int32_t k) const {
+    if (axis == 2 && !periodic_[2] && k == n_[2] - 1) return std::numeric_limits<double>::infinity();
+    return origin_[axis] + (k + 1) * w_[axis];
+  }
+
+  void insert(std::int32_t i, const CellCoord& cc);
+  void remove(std::int32_t i);
+  const CellCoord& cell_of(std::int32_t i) const { return where_[i]; }
+  std::int32_t head(std::int32_t c) const { return head_[c]; }
+  std::int32_t next(std::int32_t i) const { return next_[i]; }
+
+  // Calls f(j) for every grain in the 27 cells around cc (each cell once).
+  template <class F>
+  void for_each_neighbour(const CellCoord& cc, F&& f) const {
+    std::int32_t xs[3], ys[3], zs[3];
+    const int nxs = neighbours(0, cc.ix, xs), nys = neighbours(1, cc.iy, ys),
+              nzs = neighbours(2, cc.iz, zs);
+    for (int a = 0; a < nzs; ++a)
+      for (int b = 0; b < nys; ++b) {
+        const std::int32_t row = (zs[a] * n_[1] + ys[b]) * n_[0];
+        for (int c = 0; c < nxs; ++c)
+          for (std::int32_t j = head_[row + xs[c]]; j >= 0; j = next_[j]) f(j);
+      }
+  }
+
+ private:
+  int neighbours(int axis, std::int32_t k, std::int32_t out[3]) const {
+    int m = 0;
+    for (int d = -1; d <= 1; ++d) {
+      std::int32_t q = k + d;
+      if (q < 0 || q >= n_[axis]) {
+        if (!periodic_[axis]) continue;
+        q = (q + n_[axis]) % n_[axis];
+      }
+      out[m++] = q;
+    }
+    return m;
+  }
+
+  std::array<std::int32_t, 3> n_{1, 1, 1};
+  std::array<double, 3> w_{1, 1, 1};
+  std::array<double, 3> origin_{0, 0, 0};
+  std::array<bool, 3> periodic_{true, true, true};
+  std::vector<std::int32_t> head_, next_, prev_;
+  std::vector<CellCoord> where_;
+};
+
+}  // namespace osc::sim

@@ -1,0 +1,414 @@
+#include "sim/engine.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "physics/contact.hpp"
+#include "physics/walton.hpp"
+
+namespace osc::sim {
+
+using events::Event;
+using events::EventKind;
+using physics::kNever;
+
+namespace {
+constexpr double kOverlapTolerance = 1e-9;  // [sigma]
+const char* kind_name(EventKind k) {
+  switch (k) {
+    case EventKind::None: return "none";
+    case EventKind::Collision: return "grain-grain collision";
+    case EventKind::Plate: return "grain-plate collision";
+    case EventKind::Lid: return "grain-lid collision";
+    case EventKind::Sidewall: return "grain-sidewall collision";
+    case EventKind::CellCrossing: return "cell crossing";
+  }
+  return "?";
+}
+}  // namespace
+
+Engine::Engine(const Geometry& geometry, const Materials& materials, const physics::Drive& drive,
+               const Snapshot& state)
+    : geo_(geometry), materials_(materials), drive_(drive), now_(state.time) {
+  if (geo_.sigma <= 0 || geo_.Lx <= 0 || geo_.Ly <= 0 || geo_.Lz < 0 || geo_.K <= 0)
+    throw std::invalid_argument("Engine: box sides, diameter and K must be positive");
+  v_scale_ = geo_.gravity > 0 ? std::sqrt(geo_.gravity * geo_.sigma) : 1.0;
+  const auto n = static_cast<std::int32_t>(state.r.size());
+  g_.resize(n);
+  for (std::int32_t i = 0; i < n; ++i) g_[i] = {state.r[i], state.v[i], state.time};
+  w_ = state.w.empty() ? std::vector<Vec3>(n) : state.w;
+  count_.assign(n, 0);
+  ev_.assign(n, Event{});
+  last_collision_.assign(n, -std::numeric_limits<double>::infinity());
+  synchronize();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The event loop: one closed set of event kinds, handled here and nowhere else.
+void Engine::advance_to(double t_end) {
+  while (calendar_.size() > 0 && calendar_.top_time() <= t_end) {
+    const std::int32_t i = calendar_.top();
+    const Event ev = ev_[i];
+    now_ = ev.time;
+    watch_for_collapse(i, ev);
+    switch (ev.kind) {
+      case EventKind::Collision:
+        if (count_[ev.partner] != ev.partner_count) {  // partner moved on since the prediction
+          ++counters_.stale;
+          predict(i);
+        } else {
+          collide_pair(i, ev.partner);
+        }
+        break;
+      case EventKind::Plate:
+      case EventKind::Lid:
+      case EventKind::Sidewall: collide_wall(i, ev); break;
+      case EventKind::CellCrossing: cross_cell(i, ev); break;
+      case EventKind::None: return;  // unreachable: its time is +infinity
+    }
+    if (record_) record_->push_back({ev.kind, i, ev.partner, ev.time});
+  }
+  now_ = std::max(now_, t_end);
+}
+// ---------------------------------------------------------------------------------------------
+
+void Engine::synchronize() {
+  for (std::int32_t i = 0; i < size(); ++i) advance(i);
+  rebuild_cells();
+  std::fill(count_.begin(), count_.end(), 0u);
+  calendar_.reset(size());
+  for (std::int32_t i = 0; i < size(); ++i) predict(i);
+  window_events_ = 0;
+  window_start_ = now_;
+}
+
+void Engine::set_drive(double A, double f) {
+  const double s = std::sin(drive_.phase(now_));
+  if (std::abs((A - drive_.amplitude()) * s) > 1e-9)
+    throw std::invalid_argument(fmt::format(
+        "changing the drive amplitude at phase {:.6f} rad would move the plate discontinuously; "
+        "change it at a cycle boundary", drive_.reduced_phase(now_)));
+  drive_.retune(now_, A, f);
+}
+
+void Engine::rebuild_cells() {
+  CellGrid::Spec spec;
+  const bool open_top = geo_.Lz <= 0;
+  spec.periodic = {!geo_.walls_x, !geo_.walls_y, !open_top};
+  spec.min_side = geo_.sigma;
+  spec.max_cells = std::max<std::int64_t>(16 * static_cast<std::int64_t>(size()), 1 << 20);
+  if (open_top) {
+    // Layers from the plate's lowest reach up to well above the highest grain; the open top
+    // layer holds whatever flies higher.
+    spec.z_origin = -std::abs(drive_.amplitude());
+    double z_max = spec.z_origin + geo_.sigma;
+    for (const auto& p : g_) z_max = std::max(z_max, p.r.z);
+    spec.length = {geo_.Lx, geo_.Ly, 1.25 * (z_max - spec.z_origin) + 4.0 * geo_.sigma};
+  } else {
+    spec.length = {geo_.Lx, geo_.Ly, geo_.Lz};
+  }
+  cells_.build(spec, size());
+  for (std::int32_t i = 0; i < size(); ++i) cells_.insert(i, cells_.locate(g_[i].r));
+}
+
+void Engine::advance(std::int32_t i) {
+  Grain& p = g_[i];
+  const double dt = now_ - p.t;
+  if (dt == 0.0) return;
+  p.r.x += p.v.x * dt;
+  p.r.y += p.v.y * dt;
+  p.r.z += (p.v.z - 0.5 * geo_.gravity * dt) * dt;
+  p.v.z -= geo_.gravity * dt;
+  p.t = now_;
+}
+
+Vec3 Engine::minimum_image(Vec3 d) const {
+  if (!geo_.walls_x) {
+    if (d.x > 0.5 * geo_.Lx) d.x -= geo_.Lx;
+    else if (d.x < -0.5 * geo_.Lx) d.x += geo_.Lx;
+  }
+  if (!geo_.walls_y) {
+    if (d.y > 0.5 * geo_.Ly) d.y -= geo_.Ly;
+    else if (d.y < -0.5 * geo_.Ly) d.y += geo_.Ly;
+  }
+  if (geo_.Lz > 0) {
+    if (d.z > 0.5 * geo_.Lz) d.z -= geo_.Lz;
+    else if (d.z < -0.5 * geo_.Lz) d.z += geo_.Lz;
+  }
+  return d;
+}
+
+void Engine::predict(std::int32_t i) {
+  advance(i);
+  const Grain& p = g_[i];
+  const CellCoord& cc = cells_.cell_of(i);
+  const double radius = 0.5 * geo_.sigma;
+  Event best;
+
+  // Virtual events: leaving the cell (linear in x, y; free fall in z).
+  const double pos[3] = {p.r.x, p.r.y, p.r.z};
+  const double vel[3] = {p.v.x, p.v.y, p.v.z};
+  const std::int32_t k[3] = {cc.ix, cc.iy, cc.iz};
+  for (int a = 0; a < 3; ++a) {
+    const double lo = cells_.lower(a, k[a]), hi = cells_.upper(a, k[a]);
+    const double dt = a < 2 ? physics::linear_exit_time(pos[a], vel[a], lo, hi)
+                            : physics::vertical_exit_time(pos[a], vel[a], geo_.gravity, lo, hi);
+    if (now_ + dt < best.time) {
+      const bool up = a < 2 ? vel[a] > 0 : vel[a] - geo_.gravity * dt >= 0;
+      best = {now_ + dt, -1, 0, EventKind::CellCrossing, static_cast<std::uint8_t>(a), up};
+    }
+  }
+  // Rigid sidewalls (fixed horizontally; they move with the container only vertically).
+  const bool walls[2] = {geo_.walls_x, geo_.walls_y};
+  const double len[2] = {geo_.Lx, geo_.Ly};
+  for (int a = 0; a < 2; ++a) {
+    if (!walls[a]) continue;
+    const double t_lo = physics::plane_contact_time(pos[a] - radius, -vel[a]);
+    const double t_hi = physics::plane_contact_time(len[a] - radius - pos[a], vel[a]);
+    const bool upper = t_hi < t_lo;
+    const double dt = std::min(t_lo, t_hi);
+    if (now_ + dt < best.time)
+      best = {now_ + dt, -1, 0, EventKind::Sidewall, static_cast<std::uint8_t>(a), upper};
+  }
+  // The plate and the lid: transcendental contact, searched only up to the best event so far.
+  if (geo_.Lz <= 0) {
+    const double horizon = best.time - now_;
+    const double dt = physics::oscillating_plane_contact_time(
+        p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, 0.0, +1), horizon);
+    if (dt < kNever && now_ + dt < best.time) best = {now_ + dt, -1, 0, EventKind::Plate, 2, false};
+    if (geo_.lid > 0) {
+      const double h2 = best.time - now_;
+      const double dl = physics::oscillating_plane_contact_time(
+          p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, geo_.lid, -1), h2);
+      if (dl < kNever && now_ + dl < best.time) best = {now_ + dl, -1, 0, EventKind::Lid, 2, true};
+    }
+  }
+  predict_pairs(i, best);
+  ev_[i] = best;
+  calendar_.update(i, best.time);
+}
+
+void Engine::predict_pairs(std::int32_t i, Event& best) const {
+  if (brute_force_) {
+    for (std::int32_t j = 0; j < size(); ++j)
+      if (j != i) consider_pair(i, j, best);
+    return;
+  }
+  cells_.for_each_neighbour(cells_.cell_of(i), [&](std::int32_t j) {
+    if (j != i) consider_pair(i, j, best);
+  });
+}
+
+void Engine::consider_pair(std::int32_t i, std::int32_t j, Event& best) const {
+  const Grain& a = g_[i];
+  const Grain& b = g_[j];
+  const double dt = now_ - b.t;
+  const double g = geo_.gravity;
+  Vec3 rj{b.r.x + b.v.x * dt, b.r.y + b.v.y * dt, b.r.z + (b.v.z - 0.5 * g * dt) * dt};
+  const Vec3 vj{b.v.x, b.v.y, b.v.z - g * dt};
+  const Vec3 d = minimum_image(a.r - rj);
+  const Vec3 dv = a.v - vj;
+  const double bdot = dot(d, dv);
+  if (bdot >= 0.0) return;  // receding
+  const double c = norm2(d) - geo_.sigma * geo_.sigma;
+  // The root is at least c / (2 |b|): skip the square root when that is already too late.
+  if (c > 0.0 && now_ + c / (-2.0 * bdot) >= best.time) return;
+  const double t = physics::pair_contact_time(d, dv, geo_.sigma);
+  if (now_ + t < best.time) best = {now_ + t, j, count_[j], EventKind::Collision, 0, false};
+}
+
+bool Engine::tc_elastic(std::int32_t i, std::int32_t j) const {
+  auto recent = [&](std::int32_t k, double tc) { return k >= 0 && now_ - last_collision_[k] < tc; };
+  const double tc = j >= 0 ? materials_.grains.tc : materials_.plate.tc;
+  return tc > 0 && (recent(i, tc) || recent(j, tc));
+}
+
+void Engine::note_overlap(std::int32_t i, std::int32_t j, double depth) {
+  if (depth > worst_overlap_.depth) worst_overlap_ = {i, j, depth, now_};
+}
+
+void Engine::collide_pair(std::int32_t i, std::int32_t j) {
+  advance(i);
+  advance(j);
+  Grain& a = g_[i];
+  Grain& b = g_[j];
+  const Vec3 d = minimum_image(a.r - b.r);
+  const double dist = norm(d);
+  if (dist < geo_.sigma - kOverlapTolerance) note_overlap(i, j, geo_.sigma - dist);
+  const physics::Contact contact{d * (1.0 / dist), a.v, w_[i], b.v, w_[j], geo_.sigma, geo_.K, false};
+  const auto out = physics::walton_collision(materials_.grains, contact, v_scale_, tc_elastic(i, j));
+  if (out.vn > 0.0) {
+    const double I = 0.25 * geo_.K * geo_.sigma * geo_.sigma;
+    const double before = 0.5 * (norm2(a.v) + norm2(b.v) + I * (norm2(w_[i]) + norm2(w_[j])));
+    a.v += out.dv1;
+    b.v += out.dv2;
+    w_[i] += out.dw1;
+    w_[j] += out.dw2;
+    const double after = 0.5 * (norm2(a.v) + norm2(b.v) + I * (norm2(w_[i]) + norm2(w_[j])));
+    counters_.dissipated += before - after;
+    ++counters_.pair;
+    ++count_[i];
+    ++count_[j];
+    last_collision_[i] = last_collision_[j] = now_;
+  } else {
+    ++counters_.stale;  // rounding left them not approaching: nothing to do
+  }
+  predict(i);
+  predict(j);
+}
+
+void Engine::collide_wall(std::int32_t i, const Event& ev) {
+  advance(i);
+  Grain& p = g_[i];
+  const double radius = 0.5 * geo_.sigma;
+  const Vec3 v_wall{0.0, 0.0, drive_.v(now_)};  // sidewalls and lid move with the plate
+  Vec3 n;
+  double gap = 0.0;
+  const Material* m = &materials_.plate;
+  switch (ev.kind) {
+    case EventKind::Plate: n = {0, 0, 1}; gap = p.r.z - radius - drive_.z(now_); break;
+    case EventKind::Lid: n = {0, 0, -1}; gap = drive_.z(now_) + geo_.lid - radius - p.r.z; break;
+    default: {
+      m = &materials_.sidewalls;
+      const double x = ev.axis == 0 ? p.r.x : p.r.y;
+      const double L = ev.axis == 0 ? geo_.Lx : geo_.Ly;
+      const double s = ev.upper ? -1.0 : 1.0;
+      n = ev.axis == 0 ? Vec3{s, 0, 0} : Vec3{0, s, 0};
+      gap = ev.upper ? L - radius - x : x - radius;
+    }
+  }
+  if (gap < -kOverlapTolerance) note_overlap(i, -1, -gap);
+  const physics::Contact contact{n, p.v, w_[i], v_wall, {}, geo_.sigma, geo_.K, true};
+  const auto out = physics::walton_collision(*m, contact, v_scale_, tc_elastic(i, -1));
+  if (out.vn > 0.0) {
+    const double I = 0.25 * geo_.K * geo_.sigma * geo_.sigma;
+    const double before = 0.5 * (norm2(p.v - v_wall) + I * norm2(w_[i]));  // in the wall's frame
+    p.v += out.dv1;
+    w_[i] += out.dw1;
+    const double after = 0.5 * (norm2(p.v - v_wall) + I * norm2(w_[i]));
+    counters_.dissipated += before - after;
+    counters_.injected += dot(out.impulse, v_wall);  // work of the moving wall
+    switch (ev.kind) {
+      case EventKind::Plate: ++counters_.plate; break;
+      case EventKind::Lid: ++counters_.lid; break;
+      default: ++counters_.sidewall;
+    }
+    ++count_[i];
+    last_collision_[i] = now_;
+  } else {
+    ++counters_.stale;
+  }
+  predict(i);
+}
+
+void Engine::cross_cell(std::int32_t i, const Event& ev) {
+  advance(i);
+  CellCoord cc = cells_.cell_of(i);
+  std::int32_t k[3] = {cc.ix, cc.iy, cc.iz};
+  const int a = ev.axis;
+  k[a] += ev.upper ? 1 : -1;
+  const double len[3] = {geo_.Lx, geo_.Ly, geo_.Lz};
+  double* coord = a == 0 ? &g_[i].r.x : a == 1 ? &g_[i].r.y : &g_[i].r.z;
+  if (k[a] >= cells_.count(a)) {  // only periodic axes have finite outer faces
+    k[a] = 0;
+    *coord -= len[a];
+  } else if (k[a] < 0) {
+    k[a] = cells_.count(a) - 1;
+    *coord += len[a];
+  }
+  cells_.remove(i);
+  cells_.insert(i, cells_.coord(k[0], k[1], k[2]));
+  ++counters_.crossings;
+  predict(i);
+}
+
+void Engine::watch_for_collapse(std::int32_t i, const Event& ev) {
+  // Inelastic collapse (or grains come to rest on the plate) shows as events piling up at one
+  // instant: many events per grain while the clock hardly moves. Stop with a clear message
+  // instead of spinning forever.
+  const std::uint64_t window = 64ull * static_cast<std::uint64_t>(size()) + 4096;
+  if (++window_events_ < window) return;
+  const double span = now_ - window_start_;
+  if (span < 1e-6 * geo_.sigma / v_scale_) {  // 1e-6 time units
+    const Grain& p = g_[i];
+    throw SimulationError(fmt::format(
+        "events pile up at one instant (inelastic collapse, or grains resting on the plate): "
+        "{} events within {:.3g} time units at t = {:.9g} (drive phase {:.4f} rad); last event: "
+        "{} of grain {} at ({:.4f}, {:.4f}, {:.4f}). Enable the TC model (grains.tc / plate.tc > 0) "
+        "or check that Gamma > 1.",
+        window_events_, span, now_, drive_.reduced_phase(now_), kind_name(ev.kind), i, p.r.x,
+        p.r.y, p.r.z));
+  }
+  window_events_ = 0;
+  window_start_ = now_;
+}
+
+Snapshot Engine::snapshot() const {
+  Snapshot s;
+  s.time = now_;
+  s.phase = drive_.reduced_phase(now_);
+  s.plate_z = geo_.Lz > 0 ? 0.0 : drive_.z(now_);
+  s.plate_v = geo_.Lz > 0 ? 0.0 : drive_.v(now_);
+  s.amplitude = drive_.amplitude();
+  s.frequency = drive_.frequency();
+  s.Lx = geo_.Lx;
+  s.Ly = geo_.Ly;
+  s.diameter = geo_.sigma;
+  s.K = geo_.K;
+  s.r.resize(g_.size());
+  s.v.resize(g_.size());
+  s.w = w_;
+  auto wrap = [](double x, double L, bool periodic) {
+    if (!periodic) return x;
+    if (x < 0) x += L;
+    if (x >= L) x -= L;
+    return x;
+  };
+  for (std::size_t i = 0; i < g_.size(); ++i) {
+    const Grain& p = g_[i];
+    const double dt = now_ - p.t;
+    s.r[i] = {wrap(p.r.x + p.v.x * dt, geo_.Lx, !geo_.walls_x),
+              wrap(p.r.y + p.v.y * dt, geo_.Ly, !geo_.walls_y),
+              p.r.z + (p.v.z - 0.5 * geo_.gravity * dt) * dt};
+    if (geo_.Lz > 0) s.r[i].z = wrap(s.r[i].z, geo_.Lz, true);
+    s.v[i] = {p.v.x, p.v.y, p.v.z - geo_.gravity * dt};
+  }
+  return s;
+}
+
+Energies Engine::energies() const {
+  const Snapshot s = snapshot();
+  const double I = 0.25 * geo_.K * geo_.sigma * geo_.sigma;
+  Energies e;
+  for (std::size_t i = 0; i < s.r.size(); ++i) {
+    e.translational += 0.5 * norm2(s.v[i]);
+    e.rotational += 0.5 * I * norm2(s.w[i]);
+    e.potential += geo_.gravity * s.r[i].z;
+  }
+  return e;
+}
+
+std::vector<OverlapReport> Engine::find_overlaps(double tol) const {
+  std::vector<OverlapReport> found;
+  const Snapshot s = snapshot();
+  const double radius = 0.5 * geo_.sigma;
+  for (std::int32_t i = 0; i < size(); ++i) {
+    cells_.for_each_neighbour(cells_.cell_of(i), [&](std::int32_t j) {
+      if (j <= i) return;
+      const double dist = norm(minimum_image(s.r[i] - s.r[j]));
+      if (dist < geo_.sigma - tol) found.push_back({i, j, geo_.sigma - dist, now_});
+    });
+    double gap = kNever;
+    if (geo_.Lz <= 0) gap = s.r[i].z - radius - s.plate_z;
+    if (geo_.lid > 0) gap = std::min(gap, s.plate_z + geo_.lid - radius - s.r[i].z);
+    if (geo_.walls_x) gap = std::min({gap, s.r[i].x - radius, geo_.Lx - radius - s.r[i].x});
+    if (geo_.walls_y) gap = std::min({gap, s.r[i].y - radius, geo_.Ly - radius - s.r[i].y});
+    if (gap < -tol) found.push_back({i, -1, -gap, now_});
+  }
+  return found;
+}
+
+}  // namespace osc::sim

@@ -1,0 +1,160 @@
+#pragma once
+// The event-driven engine: the running state of N frictional inelastic hard spheres above an
+// oscillating plate (Moon, Swift & Swinney 2004, Secs. II-III), and the one event loop.
+//
+//  - Local clocks: a grain's stored state is valid at its own time t; it is advanced only when an
+//    event involves it.
+//  - One pending event per grain in an indexed heap; stale collisions are detected by the
+//    partner's event counter (Smallenburg 2022).
+//  - Cell lists: axis-aligned cells of side >= sigma; crossings are the only virtual events.
+//  - Synchronisation points (synchronize()) bring every grain to the same time, rebuild the grid
+//    and predict every event afresh. The state after synchronize() is a pure function of the
+//    snapshot, which is what makes checkpoint/resume bit-exact.
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "core/snapshot.hpp"
+#include "core/vec3.hpp"
+#include "events/calendar.hpp"
+#include "events/event.hpp"
+#include "physics/drive.hpp"
+#include "sim/cell_grid.hpp"
+
+namespace osc::sim {
+
+// The container (what does not change during a run).
+struct Geometry {
+  double Lx = 200.0, Ly = 10.0;
+  double Lz = 0.0;          // 0: open top above a plate; > 0: periodic in z, no plate (tests, bench)
+  bool walls_x = false, walls_y = false;
+  double lid = 0.0;         // lid height above the plate's mid-position; 0 = none
+  double sigma = 1.0;       // grain diameter
+  double K = 0.4;           // I = K m sigma^2 / 4
+  double gravity = 1.0;
+};
+
+struct Materials {
+  Material grains, plate, sidewalls;
+};
+
+// Event and energy bookkeeping since the start of the run (saved in checkpoints).
+struct Counters {
+  std::uint64_t pair = 0, plate = 0, lid = 0, sidewall = 0;  // collisions, a pair counted once
+  std::uint64_t crossings = 0, stale = 0;                    // virtual and discarded events
+  double injected = 0.0;    // work done on the grains by plate, lid and sidewalls
+  double dissipated = 0.0;  // kinetic energy lost in collisions
+  std::uint64_t collisions() const { return pair + plate + lid + sidewall; }
+  std::uint64_t events() const { return collisions() + crossings + stale; }
+};
+
+struct Energies {
+  double translational = 0.0, rotational = 0.0, potential = 0.0;
+  double total() const { return translational + rotational + potential; }
+};
+
+// Overlap found at a collision or in a full check: always reported, never assumed away.
+struct OverlapReport {
+  std::int32_t i = -1, j = -1;  // j = -1: with the plate
+  double depth = 0.0;           // how far inside [sigma]
+  double time = 0.0;
+};
+
+// Thrown when the dynamics cannot continue physically (inelastic collapse, a grain resting on
+// the plate at Gamma < 1 with e -> 1, ...). The message says what happened and where.
+struct SimulationError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class Engine {
+ public:
+  // Starts from `state` (positions, velocities, spins at state.time; drive phase state.phase).
+  Engine(const Geometry& geometry, const Materials& materials, const physics::Drive& drive,
+         const Snapshot& state);
+
+  // Processes every event up to time t (inclusive) and sets the clock to t. Does not move grains
+  // that have no event: their local clocks stay behind.
+  void advance_to(double t);
+  // Brings every grain to now, rebuilds cells and predicts every event afresh.
+  void synchronize();
+
+  // Material changes take effect at once (they do not move any pending event).
+  void set_materials(const Materials& m) { materials_ = m; }
+  // New drive amplitude and frequency from now on, phase continuous; synchronizes. Throws if the
+  // plate would jump (A changed while sin(phase) != 0).
+  void set_drive(double A, double f);
+  // Rebase the drive's reference time (call at a cycle boundary; keeps long runs precise).
+  void rebase_drive(double phase_at_now) { drive_.rebase(now_, phase_at_now); }
+
+  double time() const { return now_; }
+  const physics::Drive& drive() const { return drive_; }
+  const Geometry& geometry() const { return geo_; }
+  const Materials& materials() const { return materials_; }
+  const Counters& counters() const { return counters_; }
+  void set_counters(const Counters& c) { counters_ = c; }
+  std::int32_t size() const { return static_cast<std::int32_t>(g_.size()); }
+
+  // State at now (pure: does not touch the running state).
+  Snapshot snapshot() const;
+  Energies energies() const;
+  // Every overlap deeper than tol among grains and with plate/lid/walls, at now (O(N) with cells).
+  std::vector<OverlapReport> find_overlaps(double tol = 1e-9) const;
+  // The deepest overlap seen at any collision so far.
+  const OverlapReport& worst_collision_overlap() const { return worst_overlap_; }
+  // Last-collision times of the TC model (part of the state when tc > 0).
+  const std::vector<double>& last_collision() const { return last_collision_; }
+  void set_last_collision(std::vector<double> t) { last_collision_ = std::move(t); }
+
+  // Testing aid: predict with an O(N^2) scan over all grains instead of the cell grid.
+  void use_brute_force_neighbours(bool on) { brute_force_ = on; synchronize(); }
+  // Testing aid: every executed event, in order (kind, i, partner, time).
+  struct Executed { events::EventKind kind; std::int32_t i, j; double time; };
+  void record_events(std::vector<Executed>* sink) { record_ = sink; }
+
+ private:
+  struct Grain {  // hot state, valid at time t
+    Vec3 r, v;
+    double t;
+  };
+
+  void advance(std::int32_t i);
+  void predict(std::int32_t i);
+  void predict_pairs(std::int32_t i, events::Event& best) const;
+  void consider_pair(std::int32_t i, std::int32_t j, events::Event& best) const;
+  void collide_pair(std::int32_t i, std::int32_t j);
+  void collide_wall(std::int32_t i, const events::Event& ev);
+  void cross_cell(std::int32_t i, const events::Event& ev);
+  void rebuild_cells();
+  Vec3 minimum_image(Vec3 d) const;
+  bool tc_elastic(std::int32_t i, std::int32_t j) const;
+  void note_overlap(std::int32_t i, std::int32_t j, double depth);
+  void watch_for_collapse(std::int32_t i, const events::Event& ev);
+
+  Geometry geo_;
+  Materials materials_;
+  physics::Drive drive_;
+  double now_ = 0.0;
+  double v_scale_ = 1.0;  // sqrt(g sigma), the velocity scale of Eq. (7)
+  bool brute_force_ = false;
+
+  std::vector<Grain> g_;
+  std::vector<Vec3> w_;                 // spins
+  std::vector<std::uint32_t> count_;    // event counters (stale detection)
+  std::vector<events::Event> ev_;       // the pending event of each grain
+  std::vector<double> last_collision_;  // TC model
+  events::Calendar calendar_;
+  CellGrid cells_;
+
+  Counters counters_;
+  OverlapReport worst_overlap_;
+  std::vector<Executed>* record_ = nullptr;
+
+  // Collapse watchdog: events since the window opened and when it opened.
+  std::uint64_t window_events_ = 0;
+  double window_start_ = 0.0;
+};
+
+}  // namespace osc::sim
