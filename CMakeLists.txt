@@ -28,7 +28,8 @@ if(NOT OSC_GIT_COMMIT)
 endif()
 
 # Dependencies run one way: core <- physics <- events <- sim (the engine);
-# core <- analysis; core <- io; app uses them all.
+# core <- analysis; sim <- io (formats, run files, checkpoints);
+# {sim, analysis, io} <- output (observers that write a run directory) <- app.
 add_library(oscillon_core INTERFACE)
 target_include_directories(oscillon_core INTERFACE src)
 target_link_libraries(oscillon_core INTERFACE fmt::fmt)
@@ -44,16 +45,19 @@ target_link_libraries(oscillon_analysis PUBLIC oscillon_core PkgConfig::FFTW3)
 file(GLOB IO_SRC CONFIGURE_DEPENDS src/io/*.cpp)
 add_library(oscillon_io STATIC ${IO_SRC})
 target_include_directories(oscillon_io PUBLIC ${HDF5_INCLUDE_DIRS})
-target_link_libraries(oscillon_io PUBLIC oscillon_core tomlplusplus::tomlplusplus
+target_link_libraries(oscillon_io PUBLIC oscillon_engine tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES} PNG::PNG)
 target_compile_definitions(oscillon_io PUBLIC OSC_VERSION="${PROJECT_VERSION}"
                            OSC_GIT_COMMIT="${OSC_GIT_COMMIT}")
 
+file(GLOB OUTPUT_SRC CONFIGURE_DEPENDS src/output/*.cpp)
+add_library(oscillon_output STATIC ${OUTPUT_SRC})
+target_link_libraries(oscillon_output PUBLIC oscillon_io oscillon_analysis)
+
 file(GLOB APP_SRC CONFIGURE_DEPENDS src/app/*.cpp)
 if(APP_SRC)
   add_executable(oscillon ${APP_SRC})
-  target_link_libraries(oscillon PRIVATE oscillon_engine oscillon_analysis oscillon_io CLI11::CLI11
-                        Threads::Threads)
+  target_link_libraries(oscillon PRIVATE oscillon_output CLI11::CLI11 Threads::Threads)
 endif()
 
 enable_testing()
@@ -73,7 +77,7 @@ foreach(kind unit physics)
     elseif(name MATCHES "^test_engine_")
       set(layer oscillon_engine)
     else()
-      set(layer oscillon_engine oscillon_analysis oscillon_io)
+      set(layer oscillon_output)
     endif()
     target_link_libraries(${kind}_${name} PRIVATE ${layer} GTest::gtest_main)
     target_include_directories(${kind}_${name} PRIVATE tests ${HDF5_INCLUDE_DIRS})

@@ -2,6 +2,8 @@
 // 2004, Sec. IV D, Fig. 5). Definitions in hydro.hpp.
 #include "analysis/hydro.hpp"
 
+#include <cstring>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -25,6 +27,43 @@ HydroProfiles::HydroProfiles(double dz, int n_phase, double z_max)
   snapshots_.assign(n_phase_, 0);
 }
 
+namespace {
+template <class T>
+void put(std::string& b, const T& v) { b.append(reinterpret_cast<const char*>(&v), sizeof(T)); }
+template <class T>
+T take(std::string_view& b) {
+  if (b.size() < sizeof(T)) throw std::invalid_argument("HydroProfiles: truncated saved state");
+  T v;
+  std::memcpy(&v, b.data(), sizeof(T));
+  b.remove_prefix(sizeof(T));
+  return v;
+}
+}  // namespace
+
+std::string HydroProfiles::save() const {
+  std::string b;
+  put(b, dz_); put(b, z_max_); put(b, n_phase_); put(b, n_z_); put(b, dropped_);
+  for (const Bin& x : bins_) { put(b, x.n); put(b, x.volume); put(b, x.mean); put(b, x.m2); }
+  for (double a : area_) put(b, a);
+  for (std::int64_t n : snapshots_) put(b, n);
+  return b;
+}
+
+void HydroProfiles::restore(std::string_view b) {
+  const auto dz = take<double>(b), z_max = take<double>(b);
+  const auto n_phase = take<int>(b), n_z = take<int>(b);
+  if (dz != dz_ || z_max != z_max_ || n_phase != n_phase_)
+    throw std::invalid_argument("HydroProfiles: saved state has a different binning");
+  dropped_ = take<std::int64_t>(b);
+  n_z_ = n_z;
+  bins_.assign(static_cast<std::size_t>(n_phase_) * n_z_, Bin{});
+  for (Bin& x : bins_) {
+    x.n = take<std::int64_t>(b); x.volume = take<double>(b); x.mean = take<Vec3>(b); x.m2 = take<double>(b);
+  }
+  for (double& a : area_) a = take<double>(b);
+  for (std::int64_t& n : snapshots_) n = take<std::int64_t>(b);
+}
+
 int HydroProfiles::phase_bin(double ft) const {
   return std::clamp(static_cast<int>(std::floor(ft * n_phase_)), 0, n_phase_ - 1);
 }
@@ -39,6 +78,8 @@ void HydroProfiles::grow(int n_z) {
 }
 
 void HydroProfiles::add(const Snapshot& s) {
+  if (s.v.size() != s.r.size())
+    throw std::invalid_argument("HydroProfiles: snapshot has different numbers of r and v");
   const int p = phase_bin(drive_ft(s.phase));
   area_[p] += s.Lx * s.Ly;
   snapshots_[p] += 1;
@@ -58,7 +99,7 @@ void HydroProfiles::add(const Snapshot& s) {
     }
     const int k = std::clamp(static_cast<int>(std::floor(zeta / dz_)), 0, n_z_ - 1);
     Bin& b = bin(p, k);
-    const Vec3& v = i < s.v.size() ? s.v[i] : Vec3{};
+    const Vec3& v = s.v[i];
     b.n += 1;
     b.volume += grain_volume;
     const Vec3 delta = v - b.mean;
@@ -127,9 +168,9 @@ ImpactPhase impact_phase(std::span<const double> ft, std::span<const double> col
     const int a = filled[j];
     const int b = filled[(j + 1) % filled.size()];
     const int gap = ((b - a) % n_phase + n_phase) % n_phase;
-    const int span = gap == 0 ? n_phase : gap;  // a single filled bin spans the whole cycle
-    for (int s = 1; s < span; ++s) {
-      const double w = static_cast<double>(s) / span;
+    const int len = gap == 0 ? n_phase : gap;  // a single filled bin spans the whole cycle
+    for (int s = 1; s < len; ++s) {
+      const double w = static_cast<double>(s) / len;
       rate[(a + s) % n_phase] = (1 - w) * rate[a] + w * rate[b];
     }
   }
@@ -141,7 +182,6 @@ ImpactPhase impact_phase_from_rate(std::span<const double> rate, double fraction
     throw std::invalid_argument("impact_phase: fraction must lie in (0, 1]");
   ImpactPhase out;
   out.rate.assign(rate.begin(), rate.end());
-  out.ft = std::numeric_limits<double>::quiet_NaN();
   const int n = static_cast<int>(rate.size());
   if (n == 0) return out;
   const double rmax = *std::max_element(rate.begin(), rate.end());

@@ -10,7 +10,10 @@
 //   ft = (phase / (2 pi) + 1/4) mod 1        (ft = 0: plate at z = -A).
 // Heights are measured above the plate's lowest position: zeta = z + A.
 #include <cstdint>
+#include <limits>
 #include <span>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/snapshot.hpp"
@@ -53,6 +56,11 @@ class HydroProfiles {
   const std::vector<std::int64_t>& snapshots() const { return snapshots_; }  // per phase bin
   std::int64_t dropped() const { return dropped_; }
 
+  // The accumulated sums as bytes and back (checkpoints); restore() requires the same dz,
+  // n_phase and z_max.
+  std::string save() const;
+  void restore(std::string_view bytes);
+
  private:
   struct Bin {
     std::int64_t n = 0;
@@ -89,7 +97,7 @@ class HydroProfiles {
 // layer never leaves the plate).
 struct ImpactPhase {
   bool found = false;
-  double ft = 0;          // interpolated impact phase in [0, 1); NaN if not found
+  double ft = std::numeric_limits<double>::quiet_NaN();  // impact phase in [0, 1); NaN if none
   int bin = -1;           // impact bin
   double threshold = 0;   // fraction * maximum rate
   std::vector<double> rate;  // mean collisions per sample, per ft bin

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -105,7 +106,8 @@ PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid,
   var /= static_cast<double>(field.size());
   info.mean = mean;
   info.rms = std::sqrt(var);
-  info.relative_rms = mean != 0 ? info.rms / std::abs(mean) : (info.rms > 0 ? INFINITY : 0.0);
+  const double inf = std::numeric_limits<double>::infinity();
+  info.relative_rms = mean != 0 ? info.rms / std::abs(mean) : (info.rms > 0 ? inf : 0.0);
 
   const RadialSpectrum s = azimuthal_average(p);
   info.k_star = dominant_wavenumber(s, opt.min_bin);

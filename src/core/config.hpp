@@ -73,8 +73,11 @@ struct OutputSpec {
   std::int64_t gsd_every = 2;       // cycles between GSD particle snapshots; 0 = none
   std::int64_t checkpoint_every = 10;  // cycles between checkpoints (and at each stage end)
   double progress_seconds = 10.0;   // interval of progress lines when not on a terminal
-  double grid = 1.0;                // horizontal grid spacing of height/density fields [sigma]
-  double dz = 0.5;                  // vertical bin of the coarse-grained volume fraction [sigma]
+  double grid = 1.0;                // horizontal grid spacing of column-density fields [sigma]
+  double envelope_grid = 0.0;       // columns of the envelope height [sigma]; 0 = auto: 1 sigma
+                                    // by the whole Ly for quasi-2D boxes (Ly <= 20), else 2 sigma
+  double envelope_dz = 1.0;         // vertical coarse-graining of the envelope's volume fraction [sigma]
+  double dz = 0.5;                  // slab thickness of the hydrodynamic fields (Fig. 5) [sigma]
   std::int64_t field_phases = 20;   // drive-phase bins of the hydrodynamic fields per cycle
 };
 

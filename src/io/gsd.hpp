@@ -19,6 +19,9 @@
 // complete, fully written frames (plus, at worst, unreferenced bytes at the end, or a last
 // frame whose index entries were only partly written). open_append() repairs both: it drops
 // invalid or incomplete trailing frames, zeroes their index slots and truncates the junk.
+// "Incomplete" means lacking one of the chunks write_frame() writes, so open_append() only
+// accepts files whose header names the application "oscillon", and assumes every frame in
+// them was written by GsdWriter.
 //
 // Per frame chunks (hoomd schema names; GSD types):
 //   configuration/step        uint64 1x1   the caller's step counter (e.g. events or frames)
@@ -70,7 +73,10 @@ class GsdWriter {
   // Reopens a file written by GsdWriter to append frames. Damage after the last complete frame
   // (a killed job) is repaired first; see the header comment. Throws std::runtime_error if the
   // file is not a GSD 2.x hoomd-schema file or its header/namelist are unreadable.
-  static GsdWriter open_append(const std::string& path);
+  // keep_frames: also drop every frame from that one on (a run resumed from a checkpoint that
+  // precedes them).
+  static GsdWriter open_append(const std::string& path,
+                               std::uint64_t keep_frames = ~std::uint64_t{0});
 
   GsdWriter(GsdWriter&& o) noexcept;
   GsdWriter& operator=(GsdWriter&& o) noexcept;
@@ -97,7 +103,7 @@ class GsdWriter {
   void write_namelist();                           // after adding names
   void write_header();
   void sync();
-  void recover();  // open_append's repair; reads the file state into this object
+  void recover(std::uint64_t keep_frames);  // open_append's repair; reads the file state
 
   int fd_ = -1;
   std::string path_;
@@ -107,11 +113,11 @@ class GsdWriter {
   std::uint64_t namelist_location_ = 0;
   std::uint64_t namelist_allocated_ = 0;  // 64-byte segments
   std::uint32_t schema_version_ = 0;
+  std::uint32_t gsd_version_ = 0;
   std::string application_;
   // Names and their ids (position in the namelist).
   std::vector<std::string> names_;
   std::unordered_map<std::string, std::uint16_t> ids_;
-  std::uint64_t namelist_bytes_on_disk_ = 0;  // bytes of names_ already in the file's block
   bool namelist_dirty_ = false;
   // Index and data.
   std::uint64_t entries_ = 0;   // used index entries

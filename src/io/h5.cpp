@@ -105,7 +105,9 @@ T read_numeric_attr(hid_t obj, const std::string& path, const std::string& where
                              "' is not a single value");
   }
   T value{};
-  if (H5Aread(a.get(), mem_type, &value) < 0) fail("cannot read attribute", path, where + "@" + attr);
+  if (H5Aread(a.get(), mem_type, &value) < 0) {
+    fail("cannot read attribute", path, where + "@" + attr);
+  }
   return value;
 }
 
@@ -278,8 +280,13 @@ void H5File::write_any(const std::string& name, const void* data, std::size_t co
                                 std::to_string(product(shape)) + " values, data has " +
                                 std::to_string(count));
   }
-  if (exists(name) && H5Ldelete(file_.get(), name.c_str(), H5P_DEFAULT) < 0) {
-    fail("cannot replace dataset", path_, name);
+  if (exists(name)) {  // replace an existing dataset, but never delete a group by accident
+    H5Handle old(H5Dopen2(file_.get(), name.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!old.valid()) fail("exists and is not a dataset:", path_, name);
+    old.reset();
+    if (H5Ldelete(file_.get(), name.c_str(), H5P_DEFAULT) < 0) {
+      fail("cannot replace dataset", path_, name);
+    }
   }
   H5Handle lcpl = make_lcpl(path_, name);
   H5Handle space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr), H5Sclose);
@@ -482,7 +489,8 @@ std::vector<double> H5Series::read_row(hsize_t row) const {
                                              count.data(), nullptr) < 0) {
     fail("cannot select row in series");
   }
-  H5Handle mspace(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), H5Sclose);
+  H5Handle mspace(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
+                  H5Sclose);
   std::vector<double> out(row_size_);
   if (!mspace.valid() || H5Dread(dset_.get(), H5T_NATIVE_DOUBLE, mspace.get(), fspace.get(),
                                  H5P_DEFAULT, out.data()) < 0) {

@@ -85,7 +85,8 @@ class H5File {
 
   // Whole fixed-shape datasets (contiguous, 1 to 3 dimensions, row-major / C order).
   // The product of `shape` must equal data.size(). An existing dataset of that name is
-  // replaced. `unit` (if not empty) is stored in the attribute "unit".
+  // replaced (HDF5 does not reclaim the old storage; replace rarely); an existing group of that
+  // name is an error. `unit` (if not empty) is stored in the attribute "unit".
   void write_dataset(const std::string& name, const std::vector<double>& data,
                      const std::vector<hsize_t>& shape, const std::string& unit = "");
   void write_dataset(const std::string& name, const std::vector<std::int64_t>& data,

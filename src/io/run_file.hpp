@@ -49,7 +49,10 @@
 //   checkpoint_every = 10 integer >= 1
 //   progress_seconds = 10.0  float > 0
 //   grid = 1.0            float > 0              horizontal grid of the height fields [sigma]
-//   dz = 0.5              float > 0              vertical bin of the volume fraction [sigma]
+//   envelope_grid = 0     float >= 0             envelope-height columns [sigma]; 0 = auto
+//                                                (1 x Ly for quasi-2D boxes, Ly <= 20; else 2)
+//   envelope_dz = 1.0     float > 0              vertical coarse-graining of the envelope [sigma]
+//   dz = 0.5              float > 0              slab thickness of the hydrodynamic fields [sigma]
 //   field_phases = 20     integer >= 1           drive-phase bins per cycle
 //
 // Stages. A run is a sequence of stages, given EITHER as [[stage]] tables OR (exactly one of
@@ -127,8 +130,7 @@ class ConfigError : public std::runtime_error {
 // order before interpretation. `source_name` is used in messages. Warnings (legal but
 // suspicious settings, e.g. Gamma < 1) are appended to *warnings when it is given.
 // Throws ConfigError.
-RunConfig parse_run_file(const std::string& toml_text,
-                         const std::vector<std::string>& overrides = {},
+RunConfig parse_run_file(const std::string& toml_text, const std::vector<std::string>& overrides = {},
                          const std::string& source_name = "run file",
                          std::vector<std::string>* warnings = nullptr);
 

@@ -29,10 +29,13 @@ class Drive {
   double v(double t) const { return A_ * omega_ * std::cos(phase(t)); }
   double a(double t) const { return -A_ * omega_ * omega_ * std::sin(phase(t)); }
 
-  // Phase in [0, 2 pi).
+  // Phase in [0, 2 pi). A phase a rounding error below a multiple of 2 pi (fmod < 0 but
+  // fmod + 2 pi rounding to 2 pi) maps to 0, so the range is really half-open.
   double reduced_phase(double t) const {
-    double p = std::fmod(phase(t), 2.0 * std::numbers::pi);
-    return p < 0 ? p + 2.0 * std::numbers::pi : p;
+    constexpr double two_pi = 2.0 * std::numbers::pi;
+    double p = std::fmod(phase(t), two_pi);
+    if (p < 0) p += two_pi;
+    return p < two_pi ? p : 0.0;
   }
 
   // New amplitude and frequency from time t on, with the phase continuous at t.

@@ -18,7 +18,10 @@ void CellGrid::build(const Spec& spec, std::int32_t n_grains) {
     if (!periodic_[a] && a == 2) w_[a] = std::max(w_[a], spec.min_side);
   }
   // Keep the grid within memory: coarsen z (an open top layer catches the rest).
-  while (static_cast<std::int64_t>(n_[0]) * n_[1] * n_[2] > spec.max_cells && n_[2] > 2) n_[2] /= 2;
+  while (static_cast<std::int64_t>(n_[0]) * n_[1] * n_[2] > spec.max_cells && n_[2] > 2) {
+    n_[2] /= 2;
+    w_[2] = spec.length[2] / n_[2];
+  }
   head_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], -1);
   next_.assign(n_grains, -1);
   prev_.assign(n_grains, -1);
@@ -33,6 +36,12 @@ CellCoord CellGrid::locate(const Vec3& r) const {
     k[a] = std::clamp(static_cast<std::int32_t>(std::floor(u)), 0, n_[a] - 1);
   }
   return coord(k[0], k[1], k[2]);
+}
+
+void CellGrid::clear_members() {
+  std::fill(head_.begin(), head_.end(), -1);
+  std::fill(next_.begin(), next_.end(), -1);
+  std::fill(prev_.begin(), prev_.end(), -1);
 }
 
 void CellGrid::insert(std::int32_t i, const CellCoord& cc) {

@@ -39,17 +39,19 @@ class CellGrid {
     return {static_cast<std::int32_t>((iz * n_[1] + iy) * n_[0] + ix), static_cast<std::int16_t>(ix),
             static_cast<std::int16_t>(iy), static_cast<std::int16_t>(iz)};
   }
-  // Lower and upper face of cell index k along an axis (+-infinity at the open ends of z).
+  // Lower and upper face of cell index k along an axis. The outer faces of a non-periodic axis
+  // (walls, the open ends of z) are at -+infinity: grains never leave the grid.
   double lower(int axis, std::int32_t k) const {
-    if (axis == 2 && !periodic_[2] && k == 0) return -std::numeric_limits<double>::infinity();
+    if (!periodic_[axis] && k == 0) return -std::numeric_limits<double>::infinity();
     return origin_[axis] + k * w_[axis];
   }
   double upper(int axis, std::int32_t k) const {
-    if (axis == 2 && !periodic_[2] && k == n_[2] - 1) return std::numeric_limits<double>::infinity();
+    if (!periodic_[axis] && k == n_[axis] - 1) return std::numeric_limits<double>::infinity();
     return origin_[axis] + (k + 1) * w_[axis];
   }
 
   void insert(std::int32_t i, const CellCoord& cc);
+  void clear_members();
   void remove(std::int32_t i);
   const CellCoord& cell_of(std::int32_t i) const { return where_[i]; }
   std::int32_t head(std::int32_t c) const { return head_[c]; }

@@ -40,6 +40,8 @@ Engine::Engine(const Geometry& geometry, const Materials& materials, const physi
   g_.resize(n);
   for (std::int32_t i = 0; i < n; ++i) g_[i] = {state.r[i], state.v[i], state.time};
   w_ = state.w.empty() ? std::vector<Vec3>(n) : state.w;
+  id_.resize(n);
+  for (std::int32_t i = 0; i < n; ++i) id_[i] = i;
   count_.assign(n, 0);
   ev_.assign(n, Event{});
   last_collision_.assign(n, -std::numeric_limits<double>::infinity());
@@ -69,7 +71,7 @@ void Engine::advance_to(double t_end) {
       case EventKind::CellCrossing: cross_cell(i, ev); break;
       case EventKind::None: return;  // unreachable: its time is +infinity
     }
-    if (record_) record_->push_back({ev.kind, i, ev.partner, ev.time});
+    if (record_) record_->push_back({ev.kind, id_[i], ev.partner >= 0 ? id_[ev.partner] : -1, ev.time});
   }
   now_ = std::max(now_, t_end);
 }
@@ -78,6 +80,7 @@ void Engine::advance_to(double t_end) {
 void Engine::synchronize() {
   for (std::int32_t i = 0; i < size(); ++i) advance(i);
   rebuild_cells();
+  sort_by_cell();
   std::fill(count_.begin(), count_.end(), 0u);
   calendar_.reset(size());
   for (std::int32_t i = 0; i < size(); ++i) predict(i);
@@ -112,6 +115,41 @@ void Engine::rebuild_cells() {
   }
   cells_.build(spec, size());
   for (std::int32_t i = 0; i < size(); ++i) cells_.insert(i, cells_.locate(g_[i].r));
+}
+
+void Engine::sort_by_cell() {
+  // Order slots by (cell, id): a unique order, whatever the order before, so that a state
+  // restored from a snapshot continues exactly like the uninterrupted run.
+  const std::int32_t n = size();
+  std::vector<std::int64_t> key(n);
+  std::vector<std::int32_t> order(n);
+  for (std::int32_t k = 0; k < n; ++k) {
+    key[k] = static_cast<std::int64_t>(cells_.cell_of(k).c) * n + id_[k];
+    order[k] = k;
+  }
+  std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
+  auto permute = [&](auto& v) {
+    auto old = v;
+    for (std::int32_t k = 0; k < n; ++k) v[k] = old[order[k]];
+  };
+  permute(g_);
+  permute(w_);
+  permute(id_);
+  permute(last_collision_);
+  std::vector<CellCoord> where(n);
+  for (std::int32_t k = 0; k < n; ++k) where[k] = cells_.cell_of(order[k]);
+  cells_.clear_members();
+  for (std::int32_t k = n - 1; k >= 0; --k) cells_.insert(k, where[k]);  // lists in slot order
+}
+
+std::vector<double> Engine::last_collision() const {
+  std::vector<double> out(g_.size());
+  for (std::size_t k = 0; k < g_.size(); ++k) out[id_[k]] = last_collision_[k];
+  return out;
+}
+
+void Engine::set_last_collision(const std::vector<double>& t) {
+  for (std::size_t k = 0; k < g_.size(); ++k) last_collision_[k] = t.at(id_[k]);
 }
 
 void Engine::advance(std::int32_t i) {
@@ -194,14 +232,26 @@ void Engine::predict(std::int32_t i) {
 void Engine::predict_pairs(std::int32_t i, Event& best) const {
   if (brute_force_) {
     for (std::int32_t j = 0; j < size(); ++j)
-      if (j != i) consider_pair(i, j, best);
+      if (j != i) consider_pair<true>(i, j, best);
     return;
   }
-  cells_.for_each_neighbour(cells_.cell_of(i), [&](std::int32_t j) {
-    if (j != i) consider_pair(i, j, best);
-  });
+  // Away from the periodic edges no neighbour is an image: skip the minimum-image arithmetic.
+  const CellCoord& cc = cells_.cell_of(i);
+  auto edge = [&](int a, std::int32_t k) {
+    return cells_.periodic(a) && (k == 0 || k == cells_.count(a) - 1);
+  };
+  if (edge(0, cc.ix) || edge(1, cc.iy) || edge(2, cc.iz)) {
+    cells_.for_each_neighbour(cc, [&](std::int32_t j) {
+      if (j != i) consider_pair<true>(i, j, best);
+    });
+  } else {
+    cells_.for_each_neighbour(cc, [&](std::int32_t j) {
+      if (j != i) consider_pair<false>(i, j, best);
+    });
+  }
 }
 
+template <bool kWrap>
 void Engine::consider_pair(std::int32_t i, std::int32_t j, Event& best) const {
   const Grain& a = g_[i];
   const Grain& b = g_[j];
@@ -209,7 +259,7 @@ void Engine::consider_pair(std::int32_t i, std::int32_t j, Event& best) const {
   const double g = geo_.gravity;
   Vec3 rj{b.r.x + b.v.x * dt, b.r.y + b.v.y * dt, b.r.z + (b.v.z - 0.5 * g * dt) * dt};
   const Vec3 vj{b.v.x, b.v.y, b.v.z - g * dt};
-  const Vec3 d = minimum_image(a.r - rj);
+  const Vec3 d = kWrap ? minimum_image(a.r - rj) : a.r - rj;
   const Vec3 dv = a.v - vj;
   const double bdot = dot(d, dv);
   if (bdot >= 0.0) return;  // receding
@@ -227,7 +277,7 @@ bool Engine::tc_elastic(std::int32_t i, std::int32_t j) const {
 }
 
 void Engine::note_overlap(std::int32_t i, std::int32_t j, double depth) {
-  if (depth > worst_overlap_.depth) worst_overlap_ = {i, j, depth, now_};
+  if (depth > worst_overlap_.depth) worst_overlap_ = {id_[i], j >= 0 ? id_[j] : -1, depth, now_};
 }
 
 void Engine::collide_pair(std::int32_t i, std::int32_t j) {
@@ -249,6 +299,7 @@ void Engine::collide_pair(std::int32_t i, std::int32_t j) {
     w_[j] += out.dw2;
     const double after = 0.5 * (norm2(a.v) + norm2(b.v) + I * (norm2(w_[i]) + norm2(w_[j])));
     counters_.dissipated += before - after;
+    counters_.virial += dot(d, out.impulse);
     ++counters_.pair;
     ++count_[i];
     ++count_[j];
@@ -339,7 +390,7 @@ void Engine::watch_for_collapse(std::int32_t i, const Event& ev) {
         "{} events within {:.3g} time units at t = {:.9g} (drive phase {:.4f} rad); last event: "
         "{} of grain {} at ({:.4f}, {:.4f}, {:.4f}). Enable the TC model (grains.tc / plate.tc > 0) "
         "or check that Gamma > 1.",
-        window_events_, span, now_, drive_.reduced_phase(now_), kind_name(ev.kind), i, p.r.x,
+        window_events_, span, now_, drive_.reduced_phase(now_), kind_name(ev.kind), id_[i], p.r.x,
         p.r.y, p.r.z));
   }
   window_events_ = 0;
@@ -360,7 +411,7 @@ Snapshot Engine::snapshot() const {
   s.K = geo_.K;
   s.r.resize(g_.size());
   s.v.resize(g_.size());
-  s.w = w_;
+  s.w.resize(g_.size());
   auto wrap = [](double x, double L, bool periodic) {
     if (!periodic) return x;
     if (x < 0) x += L;
@@ -370,11 +421,13 @@ Snapshot Engine::snapshot() const {
   for (std::size_t i = 0; i < g_.size(); ++i) {
     const Grain& p = g_[i];
     const double dt = now_ - p.t;
-    s.r[i] = {wrap(p.r.x + p.v.x * dt, geo_.Lx, !geo_.walls_x),
-              wrap(p.r.y + p.v.y * dt, geo_.Ly, !geo_.walls_y),
-              p.r.z + (p.v.z - 0.5 * geo_.gravity * dt) * dt};
-    if (geo_.Lz > 0) s.r[i].z = wrap(s.r[i].z, geo_.Lz, true);
-    s.v[i] = {p.v.x, p.v.y, p.v.z - geo_.gravity * dt};
+    const std::int32_t id = id_[i];
+    s.r[id] = {wrap(p.r.x + p.v.x * dt, geo_.Lx, !geo_.walls_x),
+               wrap(p.r.y + p.v.y * dt, geo_.Ly, !geo_.walls_y),
+               p.r.z + (p.v.z - 0.5 * geo_.gravity * dt) * dt};
+    if (geo_.Lz > 0) s.r[id].z = wrap(s.r[id].z, geo_.Lz, true);
+    s.v[id] = {p.v.x, p.v.y, p.v.z - geo_.gravity * dt};
+    s.w[id] = w_[i];
   }
   return s;
 }
@@ -395,8 +448,10 @@ std::vector<OverlapReport> Engine::find_overlaps(double tol) const {
   std::vector<OverlapReport> found;
   const Snapshot s = snapshot();
   const double radius = 0.5 * geo_.sigma;
-  for (std::int32_t i = 0; i < size(); ++i) {
-    cells_.for_each_neighbour(cells_.cell_of(i), [&](std::int32_t j) {
+  for (std::int32_t k = 0; k < size(); ++k) {
+    const std::int32_t i = id_[k];
+    cells_.for_each_neighbour(cells_.cell_of(k), [&](std::int32_t q) {
+      const std::int32_t j = id_[q];
       if (j <= i) return;
       const double dist = norm(minimum_image(s.r[i] - s.r[j]));
       if (dist < geo_.sigma - tol) found.push_back({i, j, geo_.sigma - dist, now_});

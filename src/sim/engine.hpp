@@ -47,6 +47,8 @@ struct Counters {
   std::uint64_t crossings = 0, stale = 0;                    // virtual and discarded events
   double injected = 0.0;    // work done on the grains by plate, lid and sidewalls
   double dissipated = 0.0;  // kinetic energy lost in collisions
+  double virial = 0.0;      // sum over grain-grain collisions of d . J (d = r_i - r_j at contact,
+                            // J the impulse on i): the collisional part of the pressure
   std::uint64_t collisions() const { return pair + plate + lid + sidewall; }
   std::uint64_t events() const { return collisions() + crossings + stale; }
 };
@@ -105,8 +107,9 @@ class Engine {
   // The deepest overlap seen at any collision so far.
   const OverlapReport& worst_collision_overlap() const { return worst_overlap_; }
   // Last-collision times of the TC model (part of the state when tc > 0).
-  const std::vector<double>& last_collision() const { return last_collision_; }
-  void set_last_collision(std::vector<double> t) { last_collision_ = std::move(t); }
+  // Indexed by grain id.
+  std::vector<double> last_collision() const;
+  void set_last_collision(const std::vector<double>& t);
 
   // Testing aid: predict with an O(N^2) scan over all grains instead of the cell grid.
   void use_brute_force_neighbours(bool on) { brute_force_ = on; synchronize(); }
@@ -115,7 +118,7 @@ class Engine {
   void record_events(std::vector<Executed>* sink) { record_ = sink; }
 
  private:
-  struct Grain {  // hot state, valid at time t
+  struct alignas(64) Grain {  // hot state, valid at time t; one cache line
     Vec3 r, v;
     double t;
   };
@@ -123,11 +126,13 @@ class Engine {
   void advance(std::int32_t i);
   void predict(std::int32_t i);
   void predict_pairs(std::int32_t i, events::Event& best) const;
+  template <bool kWrap>
   void consider_pair(std::int32_t i, std::int32_t j, events::Event& best) const;
   void collide_pair(std::int32_t i, std::int32_t j);
   void collide_wall(std::int32_t i, const events::Event& ev);
   void cross_cell(std::int32_t i, const events::Event& ev);
   void rebuild_cells();
+  void sort_by_cell();
   Vec3 minimum_image(Vec3 d) const;
   bool tc_elastic(std::int32_t i, std::int32_t j) const;
   void note_overlap(std::int32_t i, std::int32_t j, double depth);
@@ -140,7 +145,10 @@ class Engine {
   double v_scale_ = 1.0;  // sqrt(g sigma), the velocity scale of Eq. (7)
   bool brute_force_ = false;
 
+  // Grains live in slots sorted by cell at every synchronisation (memory locality); id_ maps a
+  // slot to the grain's id, the index users see.
   std::vector<Grain> g_;
+  std::vector<std::int32_t> id_;
   std::vector<Vec3> w_;                 // spins
   std::vector<std::uint32_t> count_;    // event counters (stale detection)
   std::vector<events::Event> ev_;       // the pending event of each grain

@@ -1,0 +1,62 @@
+// oscillon: event-driven simulation of vibrated granular layers (Moon, Swift & Swinney 2004).
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "app/commands.hpp"
+#include "io/run_file.hpp"
+#include "sim/engine.hpp"
+
+int main(int argc, char** argv) {
+  using namespace osc::app;
+  CLI::App cli{"oscillon: event-driven molecular dynamics of vertically vibrated granular layers\n"
+               "(frictional inelastic hard spheres, Walton's collision model; Moon, Swift & Swinney,\n"
+               "Phys. Rev. E 69, 031301, 2004)"};
+  cli.set_version_flag("--version", std::string("oscillon ") + OSC_VERSION + " (" + OSC_GIT_COMMIT + ")");
+  cli.require_subcommand(0, 1);
+
+  RunOptions run;
+  auto* run_cmd = cli.add_subcommand("run", "run a simulation described by a run file (none: the built-in demo)");
+  run_cmd->add_option("run_file", run.run_file, "TOML run file; omitted: the paper's quasi-2D frictional layer");
+  run_cmd->add_option("--set", run.overrides, "override a key, e.g. --set system.N=4000 (repeatable)");
+  run_cmd->add_option("-o,--output", run.out_dir, "run directory (default runs/<run file name> or runs/demo)");
+  run_cmd->add_flag("-q,--quiet", run.quiet, "no progress or log on the terminal");
+  run_cmd->add_flag("--force", run.force, "start over in a directory that already holds a run");
+
+  std::string resume_dir;
+  bool resume_quiet = false;
+  auto* resume_cmd = cli.add_subcommand("resume", "continue a stopped run from its last checkpoint");
+  resume_cmd->add_option("dir", resume_dir, "run directory")->required();
+  resume_cmd->add_flag("-q,--quiet", resume_quiet, "no progress or log on the terminal");
+
+  std::string check_file;
+  std::vector<std::string> check_overrides;
+  auto* check_cmd = cli.add_subcommand("check", "validate a run file and print the resolved configuration");
+  check_cmd->add_option("run_file", check_file, "TOML run file; omitted: the built-in demo");
+  check_cmd->add_option("--set", check_overrides, "override a key (repeatable)");
+
+  BenchOptions bench;
+  auto* bench_cmd = cli.add_subcommand("bench", "measure collisions per second on the standard cases");
+  bench_cmd->add_option("cases", bench.cases, "cases to run (default all): elastic-10k elastic-100k layer-quasi2d layer-3d");
+  bench_cmd->add_flag("--json", bench.json, "print JSON, one object per case");
+  bench_cmd->add_option("--seconds", bench.seconds, "measuring time per case")->check(CLI::PositiveNumber);
+  bench_cmd->add_flag("--quick", bench.quick, "small cases (for tests)");
+
+  CLI11_PARSE(cli, argc, argv);
+  try {
+    if (*resume_cmd) return resume_command(resume_dir, resume_quiet);
+    if (*check_cmd) return check_command(check_file, check_overrides);
+    if (*bench_cmd) return bench_command(bench);
+    if (*run_cmd) return run_command(run);  // without a file: the built-in demo
+    fmt::print("{}", cli.help());
+    return kExitOk;
+  } catch (const osc::io::ConfigError& e) {
+    fmt::print(stderr, "oscillon: error: {}\n", e.what());
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "oscillon: error: {}\n", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "oscillon: error: {}\n", e.what());
+    return kExitError;
+  }
+}

@@ -1,0 +1,266 @@
+#include "output/recorders.hpp"
+
+#include <cstring>
+#include <filesystem>
+
+#include "analysis/fields.hpp"
+#include "analysis/fourier.hpp"
+#include "analysis/kinetic.hpp"
+#include "analysis/pattern.hpp"
+
+namespace osc::output {
+
+namespace {
+// Observer state in checkpoints: a list of row counts.
+std::string save_counts(const std::vector<std::uint64_t>& n) {
+  return std::string(reinterpret_cast<const char*>(n.data()), n.size() * sizeof(std::uint64_t));
+}
+std::vector<std::uint64_t> load_counts(std::string_view s) {
+  std::vector<std::uint64_t> n(s.size() / sizeof(std::uint64_t));
+  std::memcpy(n.data(), s.data(), n.size() * sizeof(std::uint64_t));
+  return n;
+}
+template <class Series>
+std::string save_sizes(const Series& series) {
+  std::vector<std::uint64_t> n;
+  for (const auto& s : series) n.push_back(s.size());
+  return save_counts(n);
+}
+template <class Series>
+void truncate_to(Series& series, std::string_view state) {
+  const auto n = load_counts(state);
+  for (std::size_t k = 0; k < series.size() && k < n.size(); ++k)
+    if (series[k].size() > n[k]) series[k].truncate(n[k]);
+}
+io::H5Series open_series(io::H5File& f, const std::string& name, const std::vector<hsize_t>& shape,
+                         const std::string& unit, bool fresh) {
+  return fresh ? io::H5Series::create(f, name, shape, unit) : io::H5Series::open(f, name);
+}
+}  // namespace
+
+// --- SeriesRecorder ---------------------------------------------------------------------------
+
+SeriesRecorder::SeriesRecorder(ResultsFile& file, std::int32_t n_phase, bool fresh)
+    : file_(file), n_phase_(n_phase) {
+  const std::pair<const char*, const char*> columns[] = {
+      {"time", "sqrt(sigma/g)"},       {"cycle", "1"},
+      {"stage", "1"},                  {"E_trans", "m g sigma"},
+      {"E_rot", "m g sigma"},          {"E_pot", "m g sigma"},
+      {"pair_collisions", "1"},        {"plate_collisions", "1"},
+      {"wall_collisions", "1"},        {"collisions_per_grain", "1"},
+      {"injected", "m g sigma"},       {"dissipated", "m g sigma"},
+      {"rot_trans_ratio", "1"},        {"amplitude", "sigma"},
+      {"frequency", "sqrt(g/sigma)"},
+  };
+  for (const auto& [n, unit] : columns) {
+    names_.push_back(n);
+    series_.push_back(open_series(file_.h5(), std::string("timeseries/") + n, {}, unit, fresh));
+  }
+  by_phase_ = open_series(file_.h5(), "timeseries/collisions_by_phase",
+                          {static_cast<hsize_t>(n_phase_)}, "1", fresh);
+  if (fresh) {
+    file_.h5().set_attr("timeseries", "description",
+                        "one row per drive cycle, written at the cycle's end (phase 0). "
+                        "pair_collisions counts each grain-grain collision once; "
+                        "collisions_per_grain = (2 pair + plate + wall) / N, the collisions "
+                        "a grain takes part in per cycle; rot_trans_ratio = <E_rot>/<E_trans> "
+                        "over field_phases samples of the cycle; collisions_by_phase[k] counts "
+                        "all collisions with drive phase in [k, k+1)/field_phases of a cycle.");
+  }
+  phase_counts_.assign(n_phase_ + 1, 0.0);
+}
+
+void SeriesRecorder::on_sample(const sim::Engine& e, const sim::Context&, const sim::Sample& s) {
+  if (s.index == 0) {
+    at_cycle_start_ = e.counters();
+    have_start_ = true;
+    sum_trans_ = sum_rot_ = 0;
+    samples_ = 0;
+  }
+  phase_counts_[s.index] = static_cast<double>(e.counters().collisions());
+  const auto k = analysis::kinetic_energies(e.snapshot());
+  sum_trans_ += k.translational;
+  sum_rot_ += k.rotational;
+  ++samples_;
+}
+
+void SeriesRecorder::on_cycle_end(const sim::Engine& e, const sim::Context& ctx) {
+  if (!have_start_) return;
+  const sim::Counters& c = e.counters();
+  const sim::Counters& c0 = at_cycle_start_;
+  const auto E = e.energies();
+  const double n = e.size();
+  const double pair = static_cast<double>(c.pair - c0.pair);
+  const double plate = static_cast<double>(c.plate - c0.plate);
+  const double wall = static_cast<double>((c.sidewall + c.lid) - (c0.sidewall + c0.lid));
+  const double row[] = {e.time(), static_cast<double>(ctx.position.cycle),
+                        static_cast<double>(ctx.position.stage), E.translational, E.rotational,
+                        E.potential, pair, plate, wall, (2 * pair + plate + wall) / n,
+                        c.injected - c0.injected, c.dissipated - c0.dissipated,
+                        sum_trans_ > 0 ? sum_rot_ / sum_trans_ : 0.0, e.drive().amplitude(),
+                        e.drive().frequency()};
+  for (std::size_t k = 0; k < series_.size(); ++k) series_[k].append(&row[k]);
+  phase_counts_[n_phase_] = static_cast<double>(c.collisions());
+  std::vector<double> bins(n_phase_);
+  for (int k = 0; k < n_phase_; ++k) bins[k] = phase_counts_[k + 1] - phase_counts_[k];
+  by_phase_->append(bins);
+  have_start_ = false;
+}
+
+std::string SeriesRecorder::save_state() const {
+  std::vector<std::uint64_t> n;
+  for (const auto& s : series_) n.push_back(s.size());
+  n.push_back(by_phase_->size());
+  return save_counts(n);
+}
+
+void SeriesRecorder::restore_state(std::string_view state) {
+  truncate_to(series_, state);
+  const auto n = load_counts(state);
+  if (n.size() == series_.size() + 1 && by_phase_->size() > n.back()) by_phase_->truncate(n.back());
+}
+
+// --- StrobeRecorder ---------------------------------------------------------------------------
+
+namespace {
+analysis::Grid2D envelope_grid(const OutputSpec& out, double Lx, double Ly) {
+  if (out.envelope_grid > 0) return analysis::make_grid(Lx, Ly, out.envelope_grid);
+  return Ly <= 20.0 ? analysis::make_grid(Lx, Ly, 1.0, Ly) : analysis::make_grid(Lx, Ly, 2.0);
+}
+}  // namespace
+
+StrobeRecorder::StrobeRecorder(ResultsFile& file, const OutputSpec& out, double Lx, double Ly, bool fresh)
+    : file_(file), every_(out.strobe_every), phase_(out.strobe_phase), grid_(out.grid),
+      dz_(out.envelope_dz) {
+  const auto cd = analysis::make_grid(Lx, Ly, grid_);
+  const auto env = envelope_grid(out, Lx, Ly);
+  nx_ = cd.nx;
+  ny_ = cd.ny;
+  env_grid_ = env;
+  const std::pair<const char*, const char*> columns[] = {
+      {"time", "sqrt(sigma/g)"}, {"cycle", "1"}, {"stage", "1"},
+      {"amplitude", "sigma"}, {"wavelength", "sigma"}, {"kx", "1/sigma"}, {"ky", "1/sigma"},
+      {"pattern", "1"}, {"psi2", "1"}, {"psi4", "1"}, {"psi6", "1"},
+      {"pattern_wavelength", "sigma"}, {"contrast", "1"}, {"plate_z", "sigma"}, {"phase", "rad"},
+  };
+  for (const auto& [n, unit] : columns) {
+    names_.push_back(n);
+    scalars_.push_back(open_series(file_.h5(), std::string("strobe/") + n, {}, unit, fresh));
+  }
+  auto dims = [](int ny, int nx) { return std::vector<hsize_t>{static_cast<hsize_t>(ny), static_cast<hsize_t>(nx)}; };
+  fields_.push_back(open_series(file_.h5(), "strobe/column_density", dims(ny_, nx_), "grains per cell", fresh));
+  fields_.push_back(open_series(file_.h5(), "strobe/envelope", dims(env.ny, env.nx), "sigma", fresh));
+  fields_.push_back(open_series(file_.h5(), "strobe/profile", {static_cast<hsize_t>(nx_)}, "grains per cell", fresh));
+  if (fresh) {
+    auto& h = file_.h5();
+    h.set_attr("strobe", "description",
+               "strobed frames at phase strobe_phase every strobe_every cycles. column_density: "
+               "grains per grid cell (row = y); envelope: height above the plate where the "
+               "coarse-grained volume fraction drops to 0.2 (paper Sec. IV A); profile: column "
+               "density averaged over y; amplitude/wavelength/kx/ky: the most intense Fourier "
+               "mode of the envelope (paper Fig. 1); pattern: 0 flat, 1 stripes, 2 squares, "
+               "3 hexagons, 4 disordered, from the column density (psi_m on the dominant ring)");
+    h.set_attr("strobe", "grid", grid_);
+    h.set_attr("strobe", "envelope_dx", env.dx);
+    h.set_attr("strobe", "envelope_dy", env.dy);
+    h.set_attr("strobe", "envelope_dz", dz_);
+  }
+}
+
+void StrobeRecorder::on_sample(const sim::Engine& e, const sim::Context& ctx, const sim::Sample&) {
+  const Snapshot s = e.snapshot();
+  const auto cd = analysis::column_density(s, analysis::make_grid(s.Lx, s.Ly, grid_));
+  const auto profile = analysis::y_average(cd);
+  const auto env = analysis::envelope_height(s, env_grid_, dz_);
+  const auto mode = analysis::dominant_mode(env);
+  const auto pat = analysis::classify_pattern(cd);
+  const double row[] = {s.time, static_cast<double>(ctx.position.cycle),
+                        static_cast<double>(ctx.position.stage), mode.amplitude, mode.wavelength,
+                        mode.kx, mode.ky, static_cast<double>(static_cast<int>(pat.type)),
+                        pat.psi2, pat.psi4, pat.psi6, pat.wavelength, pat.contrast, s.plate_z, s.phase};
+  for (std::size_t k = 0; k < scalars_.size(); ++k) scalars_[k].append(&row[k]);
+  fields_[0].append(cd.data);
+  fields_[1].append(env.data);
+  fields_[2].append(profile.data);
+}
+
+std::string StrobeRecorder::save_state() const {
+  std::vector<std::uint64_t> n;
+  for (const auto& s : scalars_) n.push_back(s.size());
+  for (const auto& s : fields_) n.push_back(s.size());
+  return save_counts(n);
+}
+
+void StrobeRecorder::restore_state(std::string_view state) {
+  const auto n = load_counts(state);
+  std::size_t k = 0;
+  for (auto& s : scalars_) { if (k < n.size() && s.size() > n[k]) s.truncate(n[k]); ++k; }
+  for (auto& s : fields_) { if (k < n.size() && s.size() > n[k]) s.truncate(n[k]); ++k; }
+}
+
+// --- TrajectoryWriter -------------------------------------------------------------------------
+
+TrajectoryWriter::TrajectoryWriter(const std::string& path, std::int64_t every, double phase, bool fresh)
+    : path_(path), every_(every), phase_(phase) {
+  if (every_ <= 0) return;
+  if (fresh || !std::filesystem::exists(path)) gsd_.emplace(io::GsdWriter::create(path));
+  else gsd_.emplace(io::GsdWriter::open_append(path));
+}
+
+void TrajectoryWriter::on_sample(const sim::Engine& e, const sim::Context& ctx, const sim::Sample&) {
+  Snapshot s = e.snapshot();
+  s.cycle = ctx.position.cycle;
+  gsd_->write_frame(s, static_cast<std::uint64_t>(ctx.position.cycle));
+}
+
+std::string TrajectoryWriter::save_state() const {
+  return save_counts({gsd_ ? gsd_->frames() : 0});
+}
+
+void TrajectoryWriter::restore_state(std::string_view state) {
+  const auto n = load_counts(state);
+  if (gsd_ && !n.empty() && gsd_->frames() > n[0]) {
+    gsd_.reset();
+    gsd_.emplace(io::GsdWriter::open_append(path_, n[0]));
+  }
+}
+
+// --- HydroRecorder ----------------------------------------------------------------------------
+
+HydroRecorder::HydroRecorder(ResultsFile& file, double dz, std::int32_t n_phase)
+    : file_(file), dz_(dz), n_phase_(n_phase), profiles_(dz, n_phase) {}
+
+void HydroRecorder::on_stage_start(const sim::Engine&, const sim::Context&) {
+  profiles_ = analysis::HydroProfiles(dz_, n_phase_);
+}
+
+void HydroRecorder::on_sample(const sim::Engine& e, const sim::Context&, const sim::Sample&) {
+  profiles_.add(e.snapshot());
+}
+
+void HydroRecorder::on_cycle_end(const sim::Engine&, const sim::Context& ctx) {
+  if (ctx.position.stage_cycle == ctx.stage.cycles) write(ctx);
+}
+
+void HydroRecorder::write(const sim::Context& ctx) {
+  if (profiles_.n_z() == 0) return;
+  auto& h = file_.h5();
+  const std::string g = "hydro/" + ctx.stage.name;
+  const auto np = static_cast<hsize_t>(profiles_.n_phase()), nz = static_cast<hsize_t>(profiles_.n_z());
+  std::vector<double> nu, T;
+  for (const auto& row : profiles_.nu()) nu.insert(nu.end(), row.begin(), row.end());
+  for (const auto& row : profiles_.T()) T.insert(T.end(), row.begin(), row.end());
+  std::vector<double> ft(np), z(nz);
+  for (hsize_t p = 0; p < np; ++p) ft[p] = profiles_.ft_centre(static_cast<int>(p));
+  for (hsize_t k = 0; k < nz; ++k) z[k] = profiles_.z_centre(static_cast<int>(k));
+  h.write_dataset(g + "/nu", nu, {np, nz}, "1");
+  h.write_dataset(g + "/T", T, {np, nz}, "g sigma");
+  h.write_dataset(g + "/ft", ft, {np}, "1");
+  h.write_dataset(g + "/z", z, {nz}, "sigma");
+  h.set_attr(g, "description",
+             "volume fraction nu[ft][z] and granular temperature T[ft][z] = <|v-u|^2>/3, z "
+             "above the plate's lowest point, ft = 0 at the plate's lowest point (paper Fig. 5)");
+  h.set_attr(g, "samples", static_cast<std::int64_t>(profiles_.snapshots().empty() ? 0 : profiles_.snapshots()[0]));
+}
+
+}  // namespace osc::output

@@ -1,0 +1,108 @@
+#pragma once
+// The observers that fill a run directory. Each reads the engine at its trigger and writes to
+// results.h5 (layout in docs/outputs.md), trajectory.gsd or images/.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "analysis/fields.hpp"
+#include "analysis/hydro.hpp"
+#include "io/gsd.hpp"
+#include "io/h5.hpp"
+#include "output/results_file.hpp"
+#include "sim/observer.hpp"
+
+namespace osc::output {
+
+// Per-cycle time series (/timeseries): time, energies at the cycle boundary, collisions in the
+// cycle (a grain-grain collision counted once per pair), energy injected and dissipated, the
+// cycle average of E_rot / E_trans, and collisions resolved in drive phase.
+class SeriesRecorder : public sim::Observer {
+ public:
+  SeriesRecorder(ResultsFile& file, std::int32_t n_phase, bool fresh);
+  sim::Trigger trigger() const override { return {1, 0.0, n_phase_}; }
+  void on_sample(const sim::Engine& e, const sim::Context&, const sim::Sample& s) override;
+  void on_cycle_end(const sim::Engine& e, const sim::Context& ctx) override;
+  std::string name() const override { return "series"; }
+  std::string save_state() const override;
+  void restore_state(std::string_view state) override;
+
+ private:
+  ResultsFile& file_;
+  std::int32_t n_phase_;
+  std::vector<std::string> names_;
+  std::vector<io::H5Series> series_;
+  std::optional<io::H5Series> by_phase_;
+  // Within the current cycle.
+  std::vector<double> phase_counts_;
+  double sum_trans_ = 0, sum_rot_ = 0;
+  int samples_ = 0;
+  sim::Counters at_cycle_start_;
+  bool have_start_ = false;
+};
+
+// Strobed frames (/strobe): column density, envelope height, the y-averaged profile, the most
+// intense Fourier mode of the envelope and the pattern label, at the strobe phase every
+// `every` cycles (the paper's f/2 strobing: every 2 cycles at phase 0).
+class StrobeRecorder : public sim::Observer {
+ public:
+  StrobeRecorder(ResultsFile& file, const OutputSpec& out, double Lx, double Ly, bool fresh);
+  sim::Trigger trigger() const override { return {every_, phase_, 1}; }
+  void on_sample(const sim::Engine& e, const sim::Context& ctx, const sim::Sample&) override;
+  std::string name() const override { return "strobe"; }
+  std::string save_state() const override;
+  void restore_state(std::string_view state) override;
+
+ private:
+  ResultsFile& file_;
+  std::int64_t every_;
+  double phase_, grid_, dz_;
+  std::int32_t nx_ = 0, ny_ = 0;
+  analysis::Grid2D env_grid_;
+  std::vector<std::string> names_;
+  std::vector<io::H5Series> scalars_;
+  std::vector<io::H5Series> fields_;  // column_density, envelope, profile
+};
+
+// GSD trajectory of strobed particle snapshots (OVITO, python3-gsd).
+class TrajectoryWriter : public sim::Observer {
+ public:
+  TrajectoryWriter(const std::string& path, std::int64_t every, double phase, bool fresh);
+  sim::Trigger trigger() const override { return {every_, phase_, 1}; }
+  void on_sample(const sim::Engine& e, const sim::Context& ctx, const sim::Sample&) override;
+  std::string name() const override { return "gsd"; }
+  std::string save_state() const override;
+  void restore_state(std::string_view state) override;
+
+ private:
+  std::string path_;
+  std::int64_t every_;
+  double phase_;
+  std::optional<io::GsdWriter> gsd_;
+};
+
+// Phase-resolved hydrodynamic fields (paper Fig. 5): volume fraction nu(z) and granular
+// temperature T_g(z) in slabs above the plate's lowest point, binned in drive phase, averaged
+// over every cycle of a stage. Written to /hydro/<stage name>/ at each stage end and checkpoint.
+class HydroRecorder : public sim::Observer {
+ public:
+  HydroRecorder(ResultsFile& file, double dz, std::int32_t n_phase);
+  sim::Trigger trigger() const override { return {1, 0.0, n_phase_}; }
+  void on_sample(const sim::Engine& e, const sim::Context&, const sim::Sample&) override;
+  void on_stage_start(const sim::Engine&, const sim::Context&) override;
+  void on_cycle_end(const sim::Engine&, const sim::Context& ctx) override;
+  void on_finish(const sim::Engine&, const sim::Context& ctx) override { write(ctx); }
+  std::string name() const override { return "hydro"; }
+  std::string save_state() const override { return profiles_.save(); }
+  void restore_state(std::string_view state) override { profiles_.restore(state); }
+
+ private:
+  void write(const sim::Context& ctx);
+  ResultsFile& file_;
+  double dz_;
+  std::int32_t n_phase_;
+  analysis::HydroProfiles profiles_;
+};
+
+}  // namespace osc::output

@@ -1,0 +1,27 @@
+#pragma once
+// The run's HDF5 file (results.h5), shared by the recorders. HDF5 1.10 cannot guarantee a file
+// that survives kill -9 in the middle of a write, so the file is rebuilt on resume: at every
+// checkpoint it is flushed and copied atomically to results.h5.ckpt; a resumed run starts from
+// that copy and truncates each series to the row count saved in the checkpoint.
+#include <string>
+
+#include "io/h5.hpp"
+
+namespace osc::output {
+
+class ResultsFile {
+ public:
+  // fresh: create a new file; otherwise restore it from its checkpoint copy (or open it).
+  ResultsFile(std::string path, bool fresh);
+  io::H5File& h5() { return file_; }
+  const std::string& path() const { return path_; }
+  // Flush and copy to <path>.ckpt atomically (called just before a checkpoint is written).
+  void snapshot();
+  void flush() { file_.flush(); }
+
+ private:
+  std::string path_;
+  io::H5File file_;
+};
+
+}  // namespace osc::output
