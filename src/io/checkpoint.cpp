@@ -36,7 +36,7 @@ class Writer {
 
 class Reader {
  public:
-  Reader(const std::string& bytes, const std::string& path) : b_(bytes), path_(path) {}
+  Reader(std::string bytes, std::string path) : b_(std::move(bytes)), path_(std::move(path)) {}
   template <class T>
   T pod() {
     need(sizeof(T));
@@ -72,7 +72,7 @@ class Reader {
   void need(std::size_t n) const {
     if (at_ + n > b_.size()) throw std::runtime_error("checkpoint " + path_ + " is truncated");
   }
-  const std::string& b_;
+  std::string b_;
   std::string path_;
   std::size_t at_ = 0;
 };

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <stdexcept>
-#include <string>
 
 namespace osc::physics {
 
@@ -68,16 +67,17 @@ double vertical_exit_time(double z, double vz, double g, double lo, double hi) {
 double oscillating_plane_contact_time(double z, double vz, double g, double radius,
                                       const OscillatingPlane& p, double horizon) {
   const double s = p.side;
-  const double M = std::abs(g) + std::abs(p.A) * p.omega * p.omega;  // bound on |gap''|
+  const double w = p.omega;
+  const double M = std::abs(g) + std::abs(p.A) * w * w;  // bound on |gap''|
+  const double J = std::abs(p.A) * std::abs(w) * w * w;  // bound on |gap'''|
   // The slab the plane can reach, expressed as a level for the grain's centre.
   const double reach = s > 0 ? p.offset + std::abs(p.A) + radius : p.offset - std::abs(p.A) - radius;
   auto gap = [&](double t) {
     const double zt = z + vz * t - 0.5 * g * t * t;
-    return s * (zt - (p.offset + p.A * std::sin(p.phase0 + p.omega * t))) - radius;
+    return s * (zt - (p.offset + p.A * std::sin(p.phase0 + w * t))) - radius;
   };
-  auto gap_rate = [&](double t) {
-    return s * (vz - g * t - p.A * p.omega * std::cos(p.phase0 + p.omega * t));
-  };
+  auto gap_rate = [&](double t) { return s * (vz - g * t - p.A * w * std::cos(p.phase0 + w * t)); };
+  auto gap_accel = [&](double t) { return s * (-g + p.A * w * w * std::sin(p.phase0 + w * t)); };
   auto outside_slab = [&](double t) {
     const double zt = z + vz * t - 0.5 * g * t * t;
     return s > 0 ? zt > reach : zt < reach;
@@ -89,6 +89,13 @@ double oscillating_plane_contact_time(double z, double vz, double g, double radi
     // For the lid (side -1) the grain rises to the slab; mirror the motion to reuse fall_time.
     return t + (s > 0 ? fall_time(zt, vt, g, reach) : rise_time(zt, vt, g, reach));
   };
+
+  if (M == 0.0) {  // no gravity and a still plane: the gap is linear in time
+    const double f = gap(0.0), fp = gap_rate(0.0);
+    if (!(fp < 0.0)) return kNever;
+    const double t = f <= 0.0 ? 0.0 : f / -fp;
+    return t <= horizon ? t : kNever;
+  }
 
   double t = 0.0;
   constexpr int kMaxIterations = 1'000'000;
@@ -106,21 +113,40 @@ double oscillating_plane_contact_time(double z, double vz, double g, double radi
     }
     const double f = gap(t);
     const double fp = gap_rate(t);
-    if (f <= kTolerance && fp < 0.0) {
-      // Approaching and in contact: one Newton step from the safe side lands on the root.
-      if (f > 0.0) t += f / -fp;
-      return t <= horizon ? t : kNever;
-    }
-    // Largest delay over which gap(t) + gap'(t) dt - M dt^2/2 stays positive.
-    const double disc = fp * fp + 2.0 * M * f;
     double dt;
-    if (disc < 0.0) {
-      // Deeply inside the plane and receding: can only come from an earlier, reported overlap.
-      throw std::runtime_error("plate contact solver: grain is " + std::to_string(-f) +
-                               " sigma inside the plate");
+    if (f <= kTolerance) {
+      if (fp < 0.0) {
+        // Approaching and in contact. From the safe side (f > 0), step to the root of the lower
+        // bound f + fp dt - M dt^2/2: at most the true root, never past it.
+        if (f > 0.0) t += 2.0 * f / (std::sqrt(fp * fp + 2.0 * M * f) - fp);
+        return t <= horizon ? t : kNever;
+      }
+      // At contact (or inside the plane by rounding, as just after a collision) and not
+      // approaching. The gap bound below cannot certify a step when f <= 0; certify instead that
+      // the gap keeps opening (gap' >= 0), which rules out any approaching contact.
+      const double c2 = gap_accel(t);
+      if (fp == 0.0 && c2 < 0.0) return t <= horizon ? t : kNever;  // pressed: approaching now
+      // |gap''| <= M gives gap' >= fp - M dt >= 0 up to dt = fp / M; gap'' >= c2 - J dt gives
+      // gap' >= fp + c2 dt - J dt^2 / 2 >= 0 up to its positive root.
+      dt = fp / M;
+      if (J > 0.0) {
+        const double r = std::sqrt(c2 * c2 + 2.0 * J * fp);
+        if (c2 > 0.0) {
+          dt = std::max(dt, (c2 + r) / J);
+        } else if (r - c2 > 0.0) {
+          dt = std::max(dt, 2.0 * fp / (r - c2));
+        }
+      } else {
+        // gap'' = c2 is constant: the gap opens for good if c2 >= 0.
+        if (c2 >= 0.0) return kNever;
+        dt = std::max(dt, fp / -c2);
+      }
+      if (f > 0.0) dt = std::max(dt, (fp + std::sqrt(fp * fp + 2.0 * M * f)) / M);
+    } else {
+      // Largest delay over which gap(t) + gap'(t) dt - M dt^2/2 stays positive (f > 0).
+      const double root = std::sqrt(fp * fp + 2.0 * M * f);
+      dt = fp < 0.0 ? 2.0 * f / (root - fp) : (fp + root) / M;
     }
-    const double root = std::sqrt(disc);
-    dt = fp < 0.0 ? 2.0 * f / (root - fp) : (fp + root) / M;
     if (!(dt > 0.0)) dt = 0.0;
     const double next = t + dt;
     t = next > t ? next : std::nextafter(t, kNever);

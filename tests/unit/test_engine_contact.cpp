@@ -208,35 +208,68 @@ struct PlateCase {
   double horizon;
 };
 
-double plate_gap(const PlateCase& c, double t) {
-  const double zt = c.z + c.vz * t - 0.5 * c.g * t * t;
-  return c.p.side * (zt - (c.p.offset + c.p.A * std::sin(c.p.phase0 + c.p.omega * t))) - c.radius;
+// The exact gap of a case (its double inputs taken as exact), evaluated in long double and
+// written without cancellation near t = 0: sin(phase0 + w t) - sin(phase0) =
+// 2 cos(phase0 + w t / 2) sin(w t / 2). The solver itself works in double, so its gap carries
+// rounding noise of order eps (|z| + |A| + ...); the reference must not.
+using LD = long double;
+LD exact_gap(const PlateCase& c, double t) {
+  const LD s = c.p.side, A = c.p.A, w = c.p.omega, ph = c.p.phase0, T = t;
+  const LD d0 = LD(c.z) - LD(c.p.offset) - A * std::sin(ph);
+  const LD d = d0 + LD(c.vz) * T - 0.5L * LD(c.g) * T * T -
+               2.0L * A * std::cos(ph + 0.5L * w * T) * std::sin(0.5L * w * T);
+  return s * d - LD(c.radius);
 }
-double plate_gap_rate(const PlateCase& c, double t) {
-  return c.p.side * (c.vz - c.g * t - c.p.A * c.p.omega * std::cos(c.p.phase0 + c.p.omega * t));
+LD exact_rate(const PlateCase& c, double t) {
+  const LD s = c.p.side, A = c.p.A, w = c.p.omega, T = t;
+  return s * (LD(c.vz) - LD(c.g) * T - A * w * std::cos(LD(c.p.phase0) + w * T));
 }
-double plate_gap_accel(const PlateCase& c, double t) {
-  return c.p.side * (-c.g + c.p.A * c.p.omega * c.p.omega * std::sin(c.p.phase0 + c.p.omega * t));
+LD exact_accel(const PlateCase& c, double t) {
+  const LD s = c.p.side, A = c.p.A, w = c.p.omega, T = t;
+  return s * (-LD(c.g) + A * w * w * std::sin(LD(c.p.phase0) + w * T));
+}
+double plate_gap(const PlateCase& c, double t) { return static_cast<double>(exact_gap(c, t)); }
+double plate_gap_rate(const PlateCase& c, double t) { return static_cast<double>(exact_rate(c, t)); }
+double plate_gap_accel(const PlateCase& c, double t) { return static_cast<double>(exact_accel(c, t)); }
+
+// Size of the rounding noise in the solver's (double) gap at time t, plus its contact tolerance
+// 1e-13: the resolution below which no solver in double can tell contact from no contact.
+double gap_noise(const PlateCase& c, double t) {
+  const double scale = std::abs(c.z) + std::abs(c.vz * t) + 0.5 * c.g * t * t + std::abs(c.p.A) +
+                       std::abs(c.p.offset) + c.radius;
+  return 1e-13 + 64 * std::numeric_limits<double>::epsilon() * scale;
 }
 
-// Brute-force reference: the first approaching root of the plate gap in [0, horizon] (kInf if none).
+// Brute-force reference: the first time t >= 0 with gap(t) <= 0 while approaching (gap' < 0),
+// for the exact gap. kInf if none before the scan ends. If skip_initial_overlap, a rounding-level
+// overlap at t = 0 is ignored and the scan starts where the gap has opened.
 // A root can only occur while the grain's centre is within the slab the plane can reach; once the
-// grain has left that slab for good (fallen below the plate's lowest position + radius, or, for
-// the lid, fallen back below the lid's lowest position - radius) the gap has already changed sign
-// (plate) or can never close again (lid), so the scan ends there.
-double plate_reference(const PlateCase& c) {
+// grain has passed the far side of that slab (fallen below the plate's lowest position + radius:
+// the gap has changed sign by then; or, for the lid, fallen back below the lid's lowest
+// position - radius: it can never close again) the scan ends.
+double plate_reference(const PlateCase& c, bool skip_initial_overlap = false) {
   const double s = c.p.side;
   const double w = c.p.omega, A = std::abs(c.p.A);
   const double T = w > 0 ? 2 * kPi / w : 10.0;
   const double M = std::abs(c.g) + A * w * w;
   double t_start = 0.0;
-  const double f0 = plate_gap(c, 0.0), fp0 = plate_gap_rate(c, 0.0);
-  if (f0 <= 0) {
-    if (fp0 < 0) return 0.0;
-    // At (or within rounding below) contact and receding: start the scan where the gap opens.
-    t_start = 1e-12;
-    while (plate_gap(c, t_start) <= 0 && t_start < 1.0) t_start *= 2;
-    if (plate_gap(c, t_start) <= 0) ADD_FAILURE() << "reference: gap does not open";
+  if (exact_gap(c, 0.0) <= 0) {
+    if (!skip_initial_overlap) {
+      if (exact_rate(c, 0.0) < 0) return 0.0;
+      if (exact_rate(c, 0.0) == 0 && exact_accel(c, 0.0) < 0) return 0.0;
+    }
+    // Overlapping (by rounding) and receding: follow it geometrically until either the gap opens
+    // or (still overlapping) the bodies turn to approach: that turning point is the contact.
+    double prev = 0.0;
+    for (t_start = 1e-16; t_start < 1.0; prev = t_start, t_start *= 1.5) {
+      if (exact_gap(c, t_start) > 0) break;
+      if (!skip_initial_overlap && exact_rate(c, t_start) < 0)
+        return bisect([&](double t) { return plate_gap_rate(c, t); }, prev, t_start);
+    }
+    if (exact_gap(c, t_start) <= 0) {
+      ADD_FAILURE() << "reference: the gap does not open";
+      return kInf;
+    }
   }
   // End of the scan: the grain centre passes the far side of the slab, level L.
   const double L = s > 0 ? c.p.offset - A + c.radius : c.p.offset - A - c.radius;
@@ -248,12 +281,18 @@ double plate_reference(const PlateCase& c) {
   } else {
     t_end = 200.0;
   }
-  t_end = std::min(t_end * (1 + 1e-12) + 1e-12, c.horizon == kInf ? kInf : c.horizon * 1.001 + 1e-9);
+  t_end = std::min(t_end * (1 + 1e-12) + 1e-12, c.horizon == kInf ? kInf : c.horizon * 1.001 + 1e-6);
   return first_root_scan([&](double t) { return plate_gap(c, t); }, t_start, t_end, 1e-4 * T, M);
 }
 
+int g_near_contacts = 0;  // early answers accepted as contacts within the resolution
+
 // Compares the solver with the reference; returns the solver's answer.
-double check_plate(const PlateCase& c, const char* what, int k) {
+//  * never a miss: a reference root within the horizon must be found;
+//  * never late: the answer is at most the reference root plus the time the gap takes to change
+//    by the resolution gap_noise (noise / approach speed, or sqrt(noise / curvature) if grazing);
+//  * early only as a contact within the resolution: |gap| <= 10 noise and not receding.
+double check_plate(const PlateCase& c, const char* what, int k, bool skip_initial_overlap = false) {
   double t;
   try {
     t = oscillating_plane_contact_time(c.z, c.vz, c.g, c.radius, c.p, c.horizon);
@@ -264,35 +303,34 @@ double check_plate(const PlateCase& c, const char* what, int k) {
                   << " gap0=" << plate_gap(c, 0) << " rate0=" << plate_gap_rate(c, 0);
     return kNever;
   }
-  const double ref = plate_reference(c);
+  const double ref = plate_reference(c, skip_initial_overlap);
   std::ostringstream info;
   info.precision(17);
   info << what << " case " << k << ": z=" << c.z << " vz=" << c.vz << " g=" << c.g
        << " A=" << c.p.A << " w=" << c.p.omega << " phase0=" << c.p.phase0
        << " offset=" << c.p.offset << " side=" << c.p.side << " horizon=" << c.horizon
-       << " solver=" << t << " reference=" << ref;
-  if (ref == kInf || ref > c.horizon) {
-    // No root within the horizon. Tolerate a root reported right at the horizon edge.
-    if (t != kNever) {
-      EXPECT_LE(t, c.horizon) << info.str();
-      EXPECT_NEAR(t, c.horizon, 1e-8 * (1 + c.horizon)) << info.str();
-      EXPECT_LE(std::abs(plate_gap(c, t)), 1e-10) << info.str();
-    }
-    return t;
+       << " solver=" << t << " reference=" << ref << " gap0=" << plate_gap(c, 0)
+       << " rate0=" << plate_gap_rate(c, 0) << " accel0=" << plate_gap_accel(c, 0);
+  double tol = 0.0;
+  if (ref < kInf) {
+    const double noise = gap_noise(c, ref);
+    const double slope = std::abs(plate_gap_rate(c, ref)) + 1e-300;
+    const double curv = std::abs(plate_gap_accel(c, ref)) + 1e-300;
+    tol = 1e-12 * (1 + ref) + 4 * std::min(noise / slope, std::sqrt(2 * noise / curv));
   }
   if (t == kNever) {
-    // Missing a root is only tolerated at the horizon edge.
-    EXPECT_GT(ref, c.horizon - 1e-8 * (1 + c.horizon)) << "missed contact: " << info.str();
+    EXPECT_TRUE(ref == kInf || ref > c.horizon - tol) << "missed contact: " << info.str();
     return t;
   }
-  // Found: same root. Time precision from the gap tolerance over the approach speed; for grazing
-  // roots (slow approach) from the curvature.
-  const double slope = std::max(std::abs(plate_gap_rate(c, ref)), 1e-300);
-  const double curv = std::abs(plate_gap_accel(c, ref)) + 1e-300;
-  const double tol = std::min(1e-9 * (1 + ref) + 1e-11 / slope, 1e-9 + std::sqrt(4e-12 / curv));
-  EXPECT_NEAR(t, ref, tol) << info.str();
-  EXPECT_LE(std::abs(plate_gap(c, t)), 1e-10) << info.str();
-  EXPECT_LE(plate_gap_rate(c, t), 1e-12) << "reported contact is not approaching: " << info.str();
+  EXPECT_LE(t, c.horizon) << info.str();
+  EXPECT_LE(t, ref + tol) << "late contact: " << info.str();
+  const double noise = gap_noise(c, t);
+  if (!(t >= ref - tol)) {
+    ++g_near_contacts;
+    EXPECT_LE(std::abs(plate_gap(c, t)), 10 * noise) << "early contact: " << info.str();
+  }
+  EXPECT_GE(plate_gap(c, t), -10 * noise) << "contact reported inside the plane: " << info.str();
+  EXPECT_LE(plate_gap_rate(c, t), 1e3 * noise) << "reported contact is receding: " << info.str();
   return t;
 }
 
@@ -451,6 +489,7 @@ TEST(OscillatingPlaneContact, RestingOnAcceleratingPlate) {
     c.vz = vp0;
     c.horizon = random_horizon(r, k);
     const double a_plate = -c.p.A * c.p.omega * c.p.omega * std::sin(c.p.phase0);
+    if (std::abs(a_plate + c.g) < 1e-3) continue;  // at the lift-off threshold: either is right
     double t;
     try {
       t = oscillating_plane_contact_time(c.z, c.vz, c.g, c.radius, c.p, c.horizon);
@@ -458,23 +497,24 @@ TEST(OscillatingPlaneContact, RestingOnAcceleratingPlate) {
       ADD_FAILURE() << "resting case " << k << " threw: " << e.what() << " a_plate=" << a_plate;
       continue;
     }
-    if (std::abs(a_plate + c.g) < 1e-3) continue;  // at the lift-off threshold: either is right
+    // The relative velocity as the solver (and the engine) computes it, in double.
+    const double rate0 = c.vz - c.p.A * c.p.omega * std::cos(c.p.phase0);
     if (a_plate > -c.g) {
-      // Contact now (within the time the gap takes to close by rounding-level amounts).
+      // Pressed: contact now (t = 0, or within the time the gap takes to close by rounding-level
+      // amounts), and the contact is not receding.
       EXPECT_LE(t, 1e-6) << "resting case " << k << " a_plate=" << a_plate;
+      if (t <= c.horizon) {
+        EXPECT_LE(plate_gap_rate(c, t), 1e-12) << "resting case " << k;
+        EXPECT_LE(std::abs(plate_gap(c, t)), 1e-12) << "resting case " << k;
+      }
       ++n_now;
     } else {
-      // Separating: the next root is the grain's landing. Reference: scan from where the gap
-      // has opened.
-      ASSERT_GT(c.horizon == kInf ? 1.0 : 0.0, -1.0);
-      const double ref = plate_reference(c);
-      if (ref == kInf || ref > c.horizon) {
-        EXPECT_EQ(t, kNever) << "resting case " << k;
-      } else {
-        EXPECT_GT(t, 1e-6) << "resting case " << k;
-        const double slope = std::max(std::abs(plate_gap_rate(c, ref)), 1e-300);
-        EXPECT_NEAR(t, ref, 1e-9 * (1 + ref) + 1e-11 / slope) << "resting case " << k;
-      }
+      // Separating: the next root is the grain's landing, found by the scan from where the gap
+      // has opened. A contact at t = 0 is only acceptable if rounding made the grain approach
+      // (rate0 < 0 in double): the engine then applies a rounding-sized impulse and moves on.
+      if (rate0 < 0 && t == 0.0) continue;
+      const double tt = check_plate(c, "resting, separating", k, /*skip_initial_overlap=*/true);
+      if (tt != kNever) EXPECT_GT(tt, 1e-6) << "resting case " << k;
       ++n_later;
     }
   }

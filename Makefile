@@ -1,0 +1,30 @@
+# oscillon — the two commands a fresh Debian 12 machine needs:
+#   make demo   install dependencies, build (Release), run the demo, show where the pictures are
+#   make test   install dependencies, build, run the whole test suite under ctest
+BUILD ?= build
+JOBS ?= 2
+PY := /usr/bin/python3
+
+.PHONY: deps build demo test bench clean
+
+deps:
+	@bash scripts/install-deps.sh
+
+build: deps
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > /dev/null
+	@cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	$(BUILD)/oscillon run -o runs/demo --force
+	$(PY) python/plot_run.py runs/demo
+	@echo
+	@echo "Demo finished. Pictures: runs/demo/images/ (spacetime.png is the f/2 pattern forming)"
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	$(BUILD)/oscillon bench
+
+clean:
+	rm -rf $(BUILD)
