@@ -117,8 +117,10 @@ double oscillating_plane_contact_time(double z, double vz, double g, double radi
     if (f <= kTolerance) {
       if (fp < 0.0) {
         // Approaching and in contact. From the safe side (f > 0), step to the root of the lower
-        // bound f + fp dt - M dt^2/2: at most the true root, never past it.
-        if (f > 0.0) t += 2.0 * f / (std::sqrt(fp * fp + 2.0 * M * f) - fp);
+        // bound f + fp dt - M dt^2/2 (at most the true root, never past it), but no further than
+        // -fp / M, over which gap' <= fp + M dt stays negative: the contact reported is always
+        // one of approaching bodies (for a grazing touch within the tolerance, the one found).
+        if (f > 0.0) t += std::min(2.0 * f / (std::sqrt(fp * fp + 2.0 * M * f) - fp), -fp / M);
         return t <= horizon ? t : kNever;
       }
       // At contact (or inside the plane by rounding, as just after a collision) and not

@@ -17,6 +17,8 @@ using physics::kNever;
 
 namespace {
 constexpr double kOverlapTolerance = 1e-9;  // [sigma]
+constexpr double kMaxEventRate = 1e5;      // events per grain per time unit: a pile-up beyond
+constexpr double kRestSpeed = 1e-6;         // least separation speed from plate and lid [sqrt(g sigma)]
 const char* kind_name(EventKind k) {
   switch (k) {
     case EventKind::None: return "none";
@@ -95,6 +97,7 @@ void Engine::set_drive(double A, double f) {
         "changing the drive amplitude at phase {:.6f} rad would move the plate discontinuously; "
         "change it at a cycle boundary", drive_.reduced_phase(now_)));
   drive_.retune(now_, A, f);
+  synchronize();  // plate and lid events were predicted for the old motion
 }
 
 void Engine::rebuild_cells() {
@@ -270,10 +273,9 @@ void Engine::consider_pair(std::int32_t i, std::int32_t j, Event& best) const {
   if (now_ + t < best.time) best = {now_ + t, j, count_[j], EventKind::Collision, 0, false};
 }
 
-bool Engine::tc_elastic(std::int32_t i, std::int32_t j) const {
-  auto recent = [&](std::int32_t k, double tc) { return k >= 0 && now_ - last_collision_[k] < tc; };
-  const double tc = j >= 0 ? materials_.grains.tc : materials_.plate.tc;
-  return tc > 0 && (recent(i, tc) || recent(j, tc));
+bool Engine::tc_elastic(std::int32_t i, std::int32_t j, double tc) const {
+  auto recent = [&](std::int32_t k) { return k >= 0 && now_ - last_collision_[k] < tc; };
+  return tc > 0 && (recent(i) || recent(j));
 }
 
 void Engine::note_overlap(std::int32_t i, std::int32_t j, double depth) {
@@ -289,7 +291,8 @@ void Engine::collide_pair(std::int32_t i, std::int32_t j) {
   const double dist = norm(d);
   if (dist < geo_.sigma - kOverlapTolerance) note_overlap(i, j, geo_.sigma - dist);
   const physics::Contact contact{d * (1.0 / dist), a.v, w_[i], b.v, w_[j], geo_.sigma, geo_.K, false};
-  const auto out = physics::walton_collision(materials_.grains, contact, v_scale_, tc_elastic(i, j));
+  const auto out = physics::walton_collision(materials_.grains, contact, v_scale_,
+                                              tc_elastic(i, j, materials_.grains.tc));
   if (out.vn > 0.0) {
     const double I = 0.25 * geo_.K * geo_.sigma * geo_.sigma;
     const double before = 0.5 * (norm2(a.v) + norm2(b.v) + I * (norm2(w_[i]) + norm2(w_[j])));
@@ -333,7 +336,19 @@ void Engine::collide_wall(std::int32_t i, const Event& ev) {
   }
   if (gap < -kOverlapTolerance) note_overlap(i, -1, -gap);
   const physics::Contact contact{n, p.v, w_[i], v_wall, {}, geo_.sigma, geo_.K, true};
-  const auto out = physics::walton_collision(*m, contact, v_scale_, tc_elastic(i, -1));
+  auto out = physics::walton_collision(*m, contact, v_scale_, tc_elastic(i, -1, m->tc));
+  if (ev.kind != EventKind::Sidewall) {
+    // A grain pressed by the accelerating plate (or lid) at (almost) zero relative speed would
+    // collide again after an ever shorter time. Leave the wall at least at kRestSpeed: the
+    // resting contact becomes a bounce of height ~ kRestSpeed^2 / (2 |a|) (~1e-13 sigma).
+    const double separation = dot(p.v + out.dv1 - v_wall, n);
+    if (separation < kRestSpeed) {
+      const Vec3 extra = (kRestSpeed - separation) * n;
+      out.dv1 += extra;
+      out.impulse += extra;
+      out.vn = std::max(out.vn, kRestSpeed);
+    }
+  }
   if (out.vn > 0.0) {
     const double I = 0.25 * geo_.K * geo_.sigma * geo_.sigma;
     const double before = 0.5 * (norm2(p.v - v_wall) + I * norm2(w_[i]));  // in the wall's frame
@@ -383,7 +398,10 @@ void Engine::watch_for_collapse(std::int32_t i, const Event& ev) {
   const std::uint64_t window = 64ull * static_cast<std::uint64_t>(size()) + 4096;
   if (++window_events_ < window) return;
   const double span = now_ - window_start_;
-  if (span < 1e-6 * geo_.sigma / v_scale_) {  // 1e-6 time units
+  // A driven layer has tens of events per grain per time unit, a dense impact a few hundred;
+  // kMaxEventRate is a thousand times more.
+  const double time_unit = geo_.sigma / v_scale_;
+  if (span * kMaxEventRate < static_cast<double>(window_events_) / size() * time_unit) {
     const Grain& p = g_[i];
     throw SimulationError(fmt::format(
         "events pile up at one instant (inelastic collapse, or grains resting on the plate): "

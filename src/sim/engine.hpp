@@ -86,7 +86,7 @@ class Engine {
   // Material changes take effect at once (they do not move any pending event).
   void set_materials(const Materials& m) { materials_ = m; }
   // New drive amplitude and frequency from now on, phase continuous; synchronizes. Throws if the
-  // plate would jump (A changed while sin(phase) != 0).
+  // plate would jump (A changed while sin(phase) != 0): change it at a cycle boundary.
   void set_drive(double A, double f);
   // Rebase the drive's reference time (call at a cycle boundary; keeps long runs precise).
   void rebase_drive(double phase_at_now) { drive_.rebase(now_, phase_at_now); }
@@ -134,7 +134,7 @@ class Engine {
   void rebuild_cells();
   void sort_by_cell();
   Vec3 minimum_image(Vec3 d) const;
-  bool tc_elastic(std::int32_t i, std::int32_t j) const;
+  bool tc_elastic(std::int32_t i, std::int32_t j, double tc) const;
   void note_overlap(std::int32_t i, std::int32_t j, double depth);
   void watch_for_collapse(std::int32_t i, const events::Event& ev);
 

@@ -20,8 +20,7 @@ void Simulation::apply_stage(const RunConfig& config, const Stage& stage, Engine
   engine.set_materials(materials_of(stage.params));
   const auto [A, f] =
       amplitude_frequency(stage.params.drive, layer_depth(config.system), config.system.gravity);
-  engine.set_drive(A, f);
-  engine.synchronize();
+  engine.set_drive(A, f);  // synchronizes
 }
 
 Simulation::Outcome Simulation::run(const std::function<bool()>& stop) {

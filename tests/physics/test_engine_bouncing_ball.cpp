@@ -249,3 +249,61 @@ TEST(EngineBouncingBall, StaticLidAndPlateVelocityDependent) {
   EXPECT_LT(c.max_dt, 1e-10);
   EXPECT_LT(c.max_dv, 1e-10);
 }
+
+// Drive changes. A ball released at rest at t = 0 with its centre at z0 = 0.78 (in the lowest
+// cell layer, so its pending event is the plate contact) above a plate oscillating with A = 0.2,
+// f = 0.5; at once (t = 0, phase 0, so the plate does not jump) the drive is changed to a still
+// plate, A = 0. From then on the plate is at z = 0: the ball must land at
+// t = sqrt(2 (z0 - 1/2)) = sqrt(0.56) with speed sqrt(0.56), and bounce with e sqrt(0.56).
+//
+// ENGINE BUG (documented, fails on purpose until fixed): engine.hpp documents set_drive as
+// "New drive amplitude and frequency from now on, phase continuous; synchronizes", but
+// src/sim/engine.cpp, Engine::set_drive only calls drive_.retune(now_, A, f): it does not call
+// synchronize(), so every pending plate/lid event keeps the time predicted for the OLD drive.
+// Here the ball then hits a phantom plate at the old plate's position (z_p = 0.2 sin(pi t) > 0
+// at t < 1) too early, instead of the still plate at t = sqrt(0.56). (Simulation::apply_stage
+// happens to call synchronize() right after set_drive, so staged runs are not affected; any
+// other caller is.)
+TEST(EngineBouncingBall, SetDriveTakesEffectForPendingPlateEvents) {
+  sim::Geometry geo = layer_box(4.0, 4.0);
+  const Material m = constant_e(0.8);
+  const double z0 = 0.78, t_land = std::sqrt(2.0 * (z0 - 0.5));
+  sim::Engine eng(geo, all(m), physics::Drive(0.2, 0.5), one_ball(0.0, z0, 0.0));
+  std::vector<sim::Engine::Executed> log;
+  eng.record_events(&log);
+  eng.set_drive(0.0, 0.5);
+  eng.advance_to(t_land + 0.5);
+  const auto hits = collisions_only(log);
+  ASSERT_GE(hits.size(), 1u);
+  const double t_hit = hits[0].time;
+  std::printf("[set_drive] first impact at t = %.9f (expected %.9f); %zu impacts by t = %.3f\n",
+              t_hit, t_land, hits.size(), eng.time());
+  EXPECT_NEAR(t_hit, t_land, 1e-9);
+  ASSERT_EQ(hits.size(), 1u);
+  const double v_after = eng.snapshot().v[0].z + (eng.time() - t_hit);
+  EXPECT_NEAR(v_after, 0.8 * t_land, 1e-9);  // impact speed g t_land = t_land
+}
+
+// Rebasing the drive's reference time at every cycle boundary (what long runs do) leaves the
+// motion unchanged: same impacts as the exact map, as in the period-1 test.
+TEST(EngineBouncingBall, RebasingTheDriveAtCycleBoundariesKeepsTheMotion) {
+  const double Gamma = 1.05, f = 0.5, w = 2.0 * kPi * f, A = Gamma / (w * w);
+  const Material m = constant_e(0.8);
+  const auto ref = reference_map(A, f, std::nullopt, m, 0.0, 2.0, 0.0, 61);
+  sim::Geometry geo = layer_box(4.0, 4.0);
+  sim::Engine eng(geo, all(m), physics::Drive(A, f), one_ball(0.0, 2.0, 0.0));
+  std::vector<sim::Engine::Executed> log;
+  eng.record_events(&log);
+  const double T = 1.0 / f;
+  for (int c = 1; c * T < ref.back().t - 0.5 * T; ++c) {
+    eng.advance_to(c * T);
+    eng.rebase_drive(0.0);
+    if (c % 3 == 0) eng.synchronize();
+  }
+  const auto hits = collisions_only(log);
+  ASSERT_GE(hits.size(), 50u);
+  double max_dt = 0.0;
+  for (std::size_t k = 0; k < hits.size(); ++k) max_dt = std::max(max_dt, std::abs(hits[k].time - ref[k].t));
+  std::printf("[rebase] %zu impacts  max |dt| %.3e\n", hits.size(), max_dt);
+  EXPECT_LT(max_dt, 1e-9);
+}

@@ -10,6 +10,10 @@
 // (a brute-force prediction can pair two grains that are not yet neighbours), so the logs are
 // aligned with a small look-ahead and we require that every real collision is matched:
 // matched >= collisions() in both runs, and both runs count the same collisions of each kind.
+// The dynamics is chaotic, so rounding-level differences (~1e-16, from times computed on
+// different grains' local clocks) grow until the two runs part after ~10 collisions per grain;
+// the comparison therefore runs in segments of 3 collisions per grain, both engines restarted
+// from the same snapshot at every segment (see compare()).
 #include <gtest/gtest.h>
 
 #include <algorithm>

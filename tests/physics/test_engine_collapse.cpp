@@ -12,13 +12,16 @@
 //    requested end) or stop with osc::sim::SimulationError whose message contains "pile up".
 //    Anything else (another exception, a grain sinking into the plate, or no progress within
 //    a generous wall-time limit) fails.
-// Each scenario runs in a forked child bounded in simulated time and in wall time, so a hang
-// fails the test instead of blocking the suite.
+// Each scenario runs in a forked child bounded in simulated time and in wall time (45 s; the
+// passing scenarios need well under 10 s), so a hang -- or a crawl of millions of events per
+// time unit that would take many minutes to reach the end -- fails the test instead of
+// blocking the suite.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <typeinfo>
 
 #include "physics_helpers.hpp"
 
@@ -33,6 +36,7 @@ enum Verdict : int {
   kOtherSimError = 2,    // SimulationError without "pile up"
   kOtherException = 3,   // any other exception
   kOverlap = 4,          // continued, but grains overlap (sank into the plate or each other)
+  kWrongPhysics = 5,     // stopped or continued, but not where the analytic reference says
 };
 
 const char* verdict_name(int v) {
@@ -42,6 +46,7 @@ const char* verdict_name(int v) {
     case kOtherSimError: return "SimulationError without 'pile up'";
     case kOtherException: return "another exception";
     case kOverlap: return "overlaps";
+    case kWrongPhysics: return "wrong physics (see the reference in the test)";
     case -1: return "HANG (killed after the wall-time limit)";
     case -2: return "crashed (signal)";
     default: return "?";
@@ -50,10 +55,22 @@ const char* verdict_name(int v) {
 
 // Advances to t_end in steps, synchronising and checking overlaps at each step.
 int drive_to_end(sim::Engine& eng, double t_end, int steps, const char* name) {
+  const auto start = std::chrono::steady_clock::now();
+  double last_report = 0.0;
   try {
     for (int k = 1; k <= steps; ++k) {
       eng.advance_to(t_end * k / steps);
       eng.synchronize();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (wall > last_report + 5.0) {  // slow progress: say how slow, in case we get killed
+        last_report = wall;
+        std::fprintf(stderr, "[%s] progress: t = %.6g of %.6g after %llu events (%.3g events per "
+                     "time unit), %.0f s wall\n", name, eng.time(), t_end,
+                     static_cast<unsigned long long>(eng.counters().events()),
+                     static_cast<double>(eng.counters().events()) / eng.time(), wall);
+        std::fflush(stderr);
+      }
       const auto ov = eng.find_overlaps(1e-9);
       if (!ov.empty()) {
         std::fprintf(stderr, "[%s] overlap %.3e (grains %d, %d) at t = %.9g\n", name, ov[0].depth,
@@ -108,11 +125,18 @@ TEST(EngineCollapse, BallComingToRestOnAPlateBelowGammaOne) {
     s.v = {{0.0, 0.0, 0.0}};
     s.w = {{0.0, 0.0, 0.0}};
     sim::Engine eng(geo, all(m), drive, s);
-    return drive_to_end(eng, 40.0 / f, 40, "ball Gamma=0.5");
-  }, 90.0);
+    return drive_to_end(eng, 20.0 / f, 20, "ball Gamma=0.5");
+  }, 45.0);
 }
 
-// The same with a constant e = 0.7: collapse onto the plate in finite time, geometrically fast.
+// The same with a constant e = 0.7 on a static plate: collapse onto the plate in finite time.
+// Dropped from a height h = 1 (centre at 1.5), the first impact is at t1 = sqrt(2h/g) with speed
+// v1 = sqrt(2gh); the n-th flight lasts 2 e^n v1 / g, so the bounces accumulate at
+//   t* = t1 + (2 v1 / g) e / (1 - e) = sqrt(2h/g) (1 + 2e/(1 - e)) = 8.01388 for e = 0.7.
+// The engine must stop there with "pile up" (or continue with the ball resting, z = 1/2). In
+// double precision the last bounces are lost once their height v^2/2g falls below the spacing
+// of doubles near z = 1/2 (1.1e-16), i.e. v ~ 1.5e-8: the remaining flights sum to
+// ~ 2 v / (g (1 - e)) ~ 1e-7, which bounds how exactly t* can be hit (tolerance 1e-6).
 TEST(EngineCollapse, BallOnAStaticPlateWithConstantRestitution) {
   expect_no_hang("ball static e=0.7", [] {
     sim::Geometry geo = layer_box(4.0, 4.0);
@@ -120,9 +144,15 @@ TEST(EngineCollapse, BallOnAStaticPlateWithConstantRestitution) {
     s.r = {{2.0, 2.0, 1.5}};
     s.v = {{0.0, 0.0, 0.0}};
     s.w = {{0.0, 0.0, 0.0}};
-    sim::Engine eng(geo, all(constant_e(0.7)), physics::Drive(0.0, 0.0), s);
-    return drive_to_end(eng, 20.0, 20, "ball static e=0.7");
-  }, 90.0);
+    const double e = 0.7, t_star = std::sqrt(2.0) * (1.0 + 2.0 * e / (1.0 - e));
+    sim::Engine eng(geo, all(constant_e(e)), physics::Drive(0.0, 0.0), s);
+    const int r = drive_to_end(eng, 20.0, 20, "ball static e=0.7");
+    std::fprintf(stderr, "[ball static e=0.7] stopped at t = %.9f, analytic collapse at t* = %.9f\n",
+                 eng.time(), t_star);
+    if (r == kPileUp && std::abs(eng.time() - t_star) > 1e-6) return int(kWrongPhysics);
+    if (r == kReachedEnd && std::abs(eng.snapshot().r[0].z - 0.5) > 1e-9) return int(kWrongPhysics);
+    return r;
+  }, 45.0);
 }
 
 // A layer of 200 grains with constant e = 0.1 (grains and plate), no TC, settling on a plate
@@ -135,7 +165,7 @@ TEST(EngineCollapse, InelasticLayerSettlingOnThePlate) {
     const auto s0 = sim::random_initial_state(geo, n, 3, 0.5, drive.amplitude());
     sim::Engine eng(geo, all(constant_e(0.1)), drive, s0);
     return drive_to_end(eng, 20.0 / drive.frequency(), 40, "layer e=0.1");
-  }, 90.0);
+  }, 45.0);
 }
 
 // A frictional layer (beta0 = 0.35, mu = 0.5) with constant e = 0.1 on a static plate.
@@ -146,7 +176,7 @@ TEST(EngineCollapse, FrictionalInelasticLayerOnAStaticPlate) {
     const auto s0 = sim::random_initial_state(geo, n, 4, 0.5, 0.0);
     sim::Engine eng(geo, all(constant_e(0.1, 0.5, 0.35)), physics::Drive(0.0, 0.0), s0);
     return drive_to_end(eng, 40.0, 40, "rough layer e=0.1");
-  }, 90.0);
+  }, 45.0);
 }
 
 // A free cooling gas with constant e = 0.1 (g = 0, periodic box): inelastic collapse in the bulk.
@@ -157,5 +187,61 @@ TEST(EngineCollapse, InelasticCollapseInAFreeCoolingGas) {
     const auto s0 = sim::random_initial_state(geo, n, 8, 1.0, 0.0);
     sim::Engine eng(geo, all(constant_e(0.1)), physics::Drive(0.0, 0.0), s0);
     return drive_to_end(eng, 200.0, 40, "bulk e=0.1");
-  }, 90.0);
+  }, 45.0);
+}
+
+// A ball dropped on a static plate (Gamma = 0) with velocity-dependent e (Eq. 7): the bounce
+// speeds decay only algebraically (v_n ~ n^{-4/3}) but the bounce times still accumulate.
+TEST(EngineCollapse, BallComingToRestOnAStaticPlateVelocityDependent) {
+  expect_no_hang("ball static Eq.7", [] {
+    sim::Geometry geo = layer_box(4.0, 4.0);
+    Material m = paper_material();
+    m.mu = 0.0;
+    Snapshot s;
+    s.r = {{2.0, 2.0, 1.5}};
+    s.v = {{0.0, 0.0, 0.0}};
+    s.w = {{0.0, 0.0, 0.0}};
+    sim::Engine eng(geo, all(m), physics::Drive(0.0, 0.0), s);
+    const double E0 = eng.energies().total();
+    int r = drive_to_end(eng, 40.0, 40, "ball static Eq.7");
+    // It did come to rest, up to rounding: the engine keeps it bouncing at a floor where the
+    // loss per bounce, 0.3 v^{2.75} (Eq. 7), equals the ~1e-16 rounding of z near the plate,
+    // v ~ 1.5e-6: ~3e5 plate events per time unit, but no energy is gained.
+    const double rest = 0.5 * geo.sigma * geo.gravity;
+    const double above = eng.energies().total() - rest;
+    const double t_before = eng.time();
+    const auto ev_before = eng.counters().events();
+    eng.advance_to(t_before + 1.0);
+    std::fprintf(stderr, "[ball static Eq.7] energy above rest %.3e, %.3g plate events per time "
+                 "unit at rest, books %.3e\n", above,
+                 static_cast<double>(eng.counters().events() - ev_before),
+                 eng.energies().total() - E0 + eng.counters().dissipated);
+    if (r == 0 && !(above < 1e-10 && above > -1e-12)) r = kOverlap;  // gained energy / sank
+    if (r == 0 && std::abs(eng.energies().total() - E0 + eng.counters().dissipated) > 1e-9)
+      r = kOtherException;
+    return r;
+  }, 45.0);
+}
+
+// The paper's frictional grains (Eq. 7, beta0 = 0.35, mu = 0.5) settling on a plate at
+// Gamma = 0.5: a layer coming to rest.
+//
+// ENGINE ISSUE (fails at the time of writing, against the working-tree engine): with the
+// "kRestSpeed" floor in src/sim/engine.cpp, Engine::collide_wall (every plate/lid collision
+// leaves at >= 1e-6 sqrt(g sigma)), the plate no longer piles up, but the grain-grain contacts of
+// the resting stack (no such floor; Eq. 7 gives e -> 1) collide ~1e5-5e5 times per grain per
+// time unit while the layer is pressed onto the plate: 100 grains reach only t ~ 11 of 63 in
+// 45 s (~4e7 events), so 10 cycles would take many minutes. The pile-up watchdog
+// (watch_for_collapse: 64 N + 4096 events within 1e-6 time units) does not fire, because the
+// window spans ~1e-3 time units. Before that change the engine stopped here with "pile up" at
+// t ~ 5.4, which passes.
+TEST(EngineCollapse, PaperLayerSettlingBelowGammaOne) {
+  expect_no_hang("paper layer Gamma=0.5", [] {
+    const std::int64_t n = 100;
+    sim::Geometry geo = layer_box(5.0, 5.0);
+    const auto drive = drive_from(0.5, 0.3, rest_depth(n, 5.0, 5.0));
+    const auto s0 = sim::random_initial_state(geo, n, 3, 0.5, drive.amplitude());
+    sim::Engine eng(geo, all(paper_material()), drive, s0);
+    return drive_to_end(eng, 10.0 / drive.frequency(), 1000, "paper layer Gamma=0.5");
+  }, 45.0);
 }

@@ -250,3 +250,68 @@ TEST(EngineSidewalls, MovingFrictionalWallSpinsTheGrainAsWaltonsRuleSays) {
   check_moving_wall({"y0 slide spin", 1, false, {-1.0, 0.0, -1.5}, 0.4, {1.0, 0.5, -2.0}, true});
   check_moving_wall({"yL slide", 1, true, {0.0, 0.0, 1.2}, 0.2, {0, 0, 0}, true});
 }
+
+// Walls in x and y around a bulk box periodic in z (g = 0), elastic smooth grains and walls:
+// containment, and the kinetic energy is conserved (fixed walls do no work).
+TEST(EngineSidewalls, WalledBulkBoxConservesEnergy) {
+  const std::int64_t n = 500;
+  sim::Geometry geo = bulk_box(n, 0.2);
+  geo.walls_x = geo.walls_y = true;
+  const auto s0 = sim::random_initial_state(geo, n, 12, 1.0, 0.0);
+  sim::Engine eng(geo, all(smooth_elastic()), physics::Drive(0.0, 0.0), s0);
+  const double E0 = eng.energies().total();
+  double worst_out = -1.0, worst_dE = 0.0;
+  double t = 0.0;
+  while (eng.counters().collisions() < 200'000) {
+    t += 1.0;
+    eng.advance_to(t);
+    const Snapshot s = eng.snapshot();
+    for (const auto& r : s.r)
+      worst_out = std::max({worst_out, 0.5 - r.x, r.x - (geo.Lx - 0.5), 0.5 - r.y,
+                            r.y - (geo.Ly - 0.5)});
+    worst_dE = std::max(worst_dE, std::abs(eng.energies().total() - E0) / E0);
+    ASSERT_TRUE(eng.find_overlaps(1e-9).empty()) << "t = " << t;
+  }
+  std::printf("[walled bulk] collisions %llu (sidewall %llu)  max |dE|/E %.3e  deepest excursion "
+              "%.3e\n",
+              static_cast<unsigned long long>(eng.counters().collisions()),
+              static_cast<unsigned long long>(eng.counters().sidewall), worst_dE, worst_out);
+  EXPECT_LE(worst_out, 1e-9);
+  EXPECT_LT(worst_dE, 1e-9);
+  EXPECT_GT(eng.counters().sidewall, 5000u);
+  EXPECT_EQ(eng.counters().injected, 0.0);
+}
+
+// ENGINE BUG (documented, fails on purpose until fixed): the TC model of a sidewall collision
+// reads the plate's tc instead of the sidewalls' own. src/sim/engine.cpp, Engine::tc_elastic:
+//   const double tc = j >= 0 ? materials_.grains.tc : materials_.plate.tc;
+// is called as tc_elastic(i, -1) from collide_wall for plate, lid AND sidewall collisions, while
+// collide_wall takes e0, beta0, mu from materials_.sidewalls for a sidewall. So
+// Materials::sidewalls.tc (accepted by the run file as [sidewalls] tc) is silently ignored, and
+// [plate] tc makes sidewall collisions elastic.
+// Reference (config.hpp, Material::tc): "a collision of a grain that already collided less than
+// tc ago is elastic and smooth", per contact material. A grain shuttling between the walls of a
+// 4-sigma channel (g = 0) at vx = 1 with sidewall e = 0.5 hits x = 3.5 at t = 1.5 (first
+// collision: inelastic, vx -> -0.5) and x = 0.5 at t = 7.5, 6 < tc = 10 after its previous
+// collision: with sidewalls.tc = 10 that second collision is elastic (|vx| stays 0.5); with
+// sidewalls.tc = 0 it is inelastic (|vx| -> 0.25), whatever plate.tc is.
+TEST(EngineSidewalls, SidewallCollisionsUseTheSidewallTC) {
+  auto speed_after_two_hits = [](double plate_tc, double wall_tc) {
+    sim::Geometry geo;
+    geo.Lx = geo.Ly = geo.Lz = 4.0;
+    geo.gravity = 0.0;
+    geo.walls_x = true;
+    Material grains = smooth_elastic(), plate = smooth_elastic(), walls = constant_e(0.5);
+    plate.tc = plate_tc;
+    walls.tc = wall_tc;
+    sim::Engine eng(geo, {grains, plate, walls}, physics::Drive(0.0, 0.0),
+                    one_grain({2.0, 2.0, 2.0}, {1.0, 0.0, 0.0}, {}));
+    eng.advance_to(8.0);
+    EXPECT_EQ(eng.counters().sidewall, 2u);
+    return std::abs(eng.snapshot().v[0].x);
+  };
+  EXPECT_DOUBLE_EQ(speed_after_two_hits(0.0, 10.0), 0.5) << "sidewalls.tc = 10 was ignored";
+  EXPECT_DOUBLE_EQ(speed_after_two_hits(10.0, 0.0), 0.25) << "plate.tc = 10 applied to a sidewall";
+  EXPECT_DOUBLE_EQ(speed_after_two_hits(0.0, 0.0), 0.25);   // control: no TC anywhere
+  EXPECT_DOUBLE_EQ(speed_after_two_hits(10.0, 10.0), 0.5);  // control: TC everywhere
+}

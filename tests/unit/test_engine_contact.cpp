@@ -97,7 +97,7 @@ double first_root_scan(const Fn& gap, double t0, double t1, double h, double cur
 // Impact parameter b = 0.6 (r = (4, 0.6, 0), v = (-2, 0, 0)): contact when x = sqrt(1 - 0.36) = 0.8,
 // (4 - 0.8) / 2 = 1.6. Overlapping and approaching -> 0; receding or tangential -> never;
 // missing (b = 1.2) -> never; v = 0 -> never.
-TEST(PairContact, HandValues) {
+TEST(EngineContactPair, HandValues) {
   EXPECT_NEAR(pair_contact_time({3, 0, 0}, {-1, 0, 0}, 1.0), 2.0, 1e-15);
   EXPECT_NEAR(pair_contact_time({4, 0.6, 0}, {-2, 0, 0}, 1.0), 1.6, 1e-15);
   EXPECT_NEAR(pair_contact_time({0, 0, 5}, {0, 0, -2}, 2.0), 1.5, 1e-15);  // sigma = 2
@@ -112,7 +112,7 @@ TEST(PairContact, HandValues) {
 
 // Thousands of random cases against the brute-force scan of |r + v t|^2 - sigma^2, including
 // grazing contacts whose impact parameter is within 1e-6 of sigma on either side.
-TEST(PairContact, RandomAgainstBruteForce) {
+TEST(EngineContactPair, RandomAgainstBruteForce) {
   std::mt19937_64 rng(1234);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto uni = [&](double a, double b) { return a + (b - a) * u(rng); };
@@ -134,7 +134,13 @@ TEST(PairContact, RandomAgainstBruteForce) {
     const Vec3 r = bimp * perp - along * vhat;
     const double t_closest = along / speed;
     const double t = pair_contact_time(r, v, sigma);
-    const Fn gap = [&](double s) { return norm2(r + s * v) - sigma * sigma; };
+    // The gap in long double (the reference must be more precise than the solver).
+    const Fn gap = [&](double s) {
+      const long double x = (long double)r.x + (long double)v.x * s,
+                        y = (long double)r.y + (long double)v.y * s,
+                        z = (long double)r.z + (long double)v.z * s;
+      return static_cast<double>(x * x + y * y + z * z - (long double)sigma * sigma);
+    };
     // Scan to a bit beyond the closest approach, step 1e-4 of the time scale sigma / speed
     // (the dip check covers the short chord of grazing cases).
     const double ref = first_root_scan(gap, 0.0, t_closest * 1.01 + sigma / speed,
@@ -149,8 +155,10 @@ TEST(PairContact, RandomAgainstBruteForce) {
     } else {
       ASSERT_NE(t, kNever) << "missed contact, case " << k << " b/sigma - 1 = " << bimp / sigma - 1;
       // Root precision: the root is ill-conditioned for grazing contacts (slope |dgap/dt| small).
+      // The solver's inputs r, v are exact but its arithmetic rounds |r|^2, r.v, |v|^2 at
+      // relative eps: a gap error of order eps |r|^2, i.e. a time error eps |r|^2 / slope.
       const double slope = std::abs(2 * dot(r + ref * v, v));
-      const double tol = 1e-12 * t_closest + 1e-13 * sigma * sigma / std::max(slope, 1e-300);
+      const double tol = 1e-13 * (1 + ref) + 16 * 2.2e-16 * (norm2(r) + sigma * sigma) / std::max(slope, 1e-300);
       EXPECT_NEAR(t, ref, tol) << "case " << k;
       ++n_hit;
       if (grazing) ++n_graze_hit;
@@ -163,7 +171,7 @@ TEST(PairContact, RandomAgainstBruteForce) {
 
 // Overlapping (by up to 1e-3 sigma) and approaching -> 0; overlapping and receding -> never;
 // any receding pair -> never.
-TEST(PairContact, OverlapAndReceding) {
+TEST(EngineContactPair, OverlapAndReceding) {
   std::mt19937_64 rng(99);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int k = 0; k < 2000; ++k) {
@@ -188,7 +196,7 @@ TEST(PairContact, OverlapAndReceding) {
 
 // plane_contact_time: gap / closing speed for a fixed plane; touching-or-overlapping and closing
 // -> 0; opening or parallel -> never.
-TEST(PlaneContact, HandValues) {
+TEST(EngineContactPlane, HandValues) {
   EXPECT_DOUBLE_EQ(plane_contact_time(3.0, 1.5), 2.0);
   EXPECT_EQ(plane_contact_time(0.0, 1.0), 0.0);
   EXPECT_EQ(plane_contact_time(-1e-12, 1.0), 0.0);
@@ -364,7 +372,7 @@ double random_horizon(Rng& r, int k) {
 // 2.5 - t^2/2 = 0.5 -> t = 2. Thrown up at vz = 1 from z = 0.5 + 1.5: 1.5 + t - t^2/2 = 0 ->
 // t = 1 + sqrt(4) = 3. A horizon of 1.9 excludes the first; the lid above (offset 5, side -1)
 // at z = 2, vz = 3: 2 + 3t - t^2/2 = 4.5 -> t = 3 - sqrt(4) = 1.
-TEST(OscillatingPlaneContact, HandValues) {
+TEST(EngineContactOscillatingPlane, HandValues) {
   const OscillatingPlane still{0.0, 0.0, 1.0, 0.0, +1};
   EXPECT_NEAR(oscillating_plane_contact_time(2.5, 0.0, 1.0, 0.5, still, kInf), 2.0, 1e-12);
   EXPECT_NEAR(oscillating_plane_contact_time(2.0, 1.0, 1.0, 0.5, still, kInf), 3.0, 1e-12);
@@ -384,7 +392,7 @@ TEST(OscillatingPlaneContact, HandValues) {
 
 // Grains falling onto the plate from heights 1e-6 .. 20 above the slab the plate reaches, with
 // downward or small upward speed; finite and infinite horizons.
-TEST(OscillatingPlaneContact, FallingRandom) {
+TEST(EngineContactOscillatingPlane, FallingRandom) {
   Rng r(1);
   for (int k = 0; k < 800; ++k) {
     PlateCase c;
@@ -402,7 +410,7 @@ TEST(OscillatingPlaneContact, FallingRandom) {
 
 // Grains inside the slab the plate reaches (the plate's top may be above or below them), thrown up
 // or moving down at random speeds.
-TEST(OscillatingPlaneContact, ThrownUpAndInsideSlab) {
+TEST(EngineContactOscillatingPlane, ThrownUpAndInsideSlab) {
   Rng r(2);
   for (int k = 0; k < 800; ++k) {
     PlateCase c;
@@ -421,7 +429,7 @@ TEST(OscillatingPlaneContact, ThrownUpAndInsideSlab) {
 // Just after a collision with the plate: gap = 0 up to rounding (the grain's centre at
 // z = plate + radius, computed exactly as the engine does), receding at speeds from 1e-10 to 5
 // relative to the plate. The next contact is a later root (never t = 0).
-TEST(OscillatingPlaneContact, JustAfterCollision) {
+TEST(EngineContactOscillatingPlane, JustAfterCollision) {
   Rng r(3);
   for (int k = 0; k < 1500; ++k) {
     PlateCase c;
@@ -443,7 +451,7 @@ TEST(OscillatingPlaneContact, JustAfterCollision) {
 
 // The lid (side = -1): a plane at height offset + A sin(...), grains below it thrown up towards
 // it, or just after a collision with it (receding downwards).
-TEST(OscillatingPlaneContact, Lid) {
+TEST(EngineContactOscillatingPlane, Lid) {
   Rng r(4);
   for (int k = 0; k < 1000; ++k) {
     PlateCase c;
@@ -471,7 +479,7 @@ TEST(OscillatingPlaneContact, Lid) {
 // negative and closing for every t > 0). Where a_plate < -g (only possible for Gamma > 1, in the
 // phases where sin(phase) > 1/Gamma) the plate falls away faster than the grain: they separate
 // and the next contact is a later root, when the grain lands again.
-TEST(OscillatingPlaneContact, RestingOnAcceleratingPlate) {
+TEST(EngineContactOscillatingPlane, RestingOnAcceleratingPlate) {
   Rng r(5);
   int n_now = 0, n_later = 0;
   for (int k = 0; k < 1000; ++k) {
@@ -514,7 +522,9 @@ TEST(OscillatingPlaneContact, RestingOnAcceleratingPlate) {
       // (rate0 < 0 in double): the engine then applies a rounding-sized impulse and moves on.
       if (rate0 < 0 && t == 0.0) continue;
       const double tt = check_plate(c, "resting, separating", k, /*skip_initial_overlap=*/true);
-      if (tt != kNever) EXPECT_GT(tt, 1e-6) << "resting case " << k;
+      if (tt != kNever) {
+        EXPECT_GT(tt, 1e-6) << "resting case " << k;
+      }
       ++n_later;
     }
   }
@@ -524,11 +534,13 @@ TEST(OscillatingPlaneContact, RestingOnAcceleratingPlate) {
 
 // Grazing: the grain's free-fall parabola just touches the plate's path at t* (gap(t*) = delta,
 // gap'(t*) = 0, gap''(t*) = -g - a_plate(t*) > 0, i.e. the plate there accelerates downwards
-// faster than g), with delta from -1e-6 to +1e-6. delta < 0: the grain dips into the plate's
-// path: the first root is t* - sqrt(2 |delta| / gap'') (or an earlier root, if the trajectory
-// crosses the plate before). delta > 0: no contact near t*; the first root (if any) is later
-// (or earlier). The reference scan decides, the solver must agree.
-TEST(OscillatingPlaneContact, Grazing) {
+// faster than g), with |delta| from 1e-14 (below the solver's 1e-13 contact tolerance and the
+// rounding of the gap) to 1e-6. delta < 0: the grain dips into the plate's path: the first root
+// is t* - sqrt(2 |delta| / gap'') (or an earlier root, if the trajectory crosses the plate
+// before). delta > 0: no contact near t*; the first root (if any) is earlier or later. The
+// reference scan (with its dip check) decides; the solver must agree, to within the resolution
+// of a gap computed in double (check_plate), and never be late.
+TEST(EngineContactOscillatingPlane, Grazing) {
   Rng r(6);
   int n_done = 0, n_dip_found = 0;
   for (int k = 0; k < 4000 && n_done < 1000; ++k) {
@@ -541,12 +553,12 @@ TEST(OscillatingPlaneContact, Grazing) {
     const double ts = r.uni(0.05, 5.0);
     // Pick the phase at t* with sin(phase*) > 1/Gamma (plate accelerating down faster than g).
     const double s_lo = std::asin(1.0 / Gamma);
-    const double ph = r.uni(s_lo, kPi - s_lo) + 1e-3 * (kPi - 2 * s_lo) * 0;
+    const double ph = r.uni(s_lo, kPi - s_lo);
     c.p.phase0 = ph - c.p.omega * ts;
     const double zps = c.p.A * std::sin(ph), vps = c.p.A * c.p.omega * std::cos(ph);
     const double aps = -c.p.A * c.p.omega * c.p.omega * std::sin(ph);
     if (-c.g - aps < 1e-3) continue;
-    const double delta = (k % 2 ? 1 : -1) * r.logu(1e-10, 1e-6);
+    const double delta = (k % 2 ? 1 : -1) * r.logu(1e-14, 1e-6);
     // Grain at t*: z = zps + radius + delta, vz = vps. Back to t = 0.
     const double vz0 = vps + c.g * ts;
     const double z0 = zps + c.radius + delta - vz0 * ts + 0.5 * c.g * ts * ts;
@@ -565,7 +577,7 @@ TEST(OscillatingPlaneContact, Grazing) {
 
 // Static plate (A = 0), g = 0 (no gravity: a grain moving up never returns), and a grain far
 // above the slab with a large upward speed and a finite horizon.
-TEST(OscillatingPlaneContact, Degenerate) {
+TEST(EngineContactOscillatingPlane, Degenerate) {
   const OscillatingPlane still{0.0, 0.0, 2.0, 0.0, +1};
   EXPECT_EQ(oscillating_plane_contact_time(2.0, 1.0, 0.0, 0.5, still, kInf), kNever);
   EXPECT_NEAR(oscillating_plane_contact_time(2.0, -3.0, 0.0, 0.5, still, kInf), 0.5, 1e-12);
@@ -593,7 +605,7 @@ TEST(OscillatingPlaneContact, Degenerate) {
 //   hi = +inf: vz = 2 -> falls to 0: t = 2 + sqrt(5) = 4.236067977
 //   lo = -inf, apex below hi -> never; both infinite -> never
 //   g = 0: vz = 0.25 -> (1 - 0.5)/0.25 = 2; vz = -0.25 -> 2; vz = 0 -> never.
-TEST(ExitTimes, HandValues) {
+TEST(EngineContactExitTimes, HandValues) {
   EXPECT_NEAR(linear_exit_time(0.3, 0.7, 0.0, 1.0), 1.0, 1e-15);
   EXPECT_NEAR(linear_exit_time(0.3, -0.6, 0.0, 1.0), 0.5, 1e-15);
   EXPECT_EQ(linear_exit_time(0.3, 0.0, 0.0, 1.0), kNever);
@@ -622,7 +634,7 @@ TEST(ExitTimes, HandValues) {
 }
 
 // Random brute-force checks: the exit time is the first time the trajectory leaves [lo, hi].
-TEST(ExitTimes, RandomAgainstBruteForce) {
+TEST(EngineContactExitTimes, RandomAgainstBruteForce) {
   Rng r(7);
   for (int k = 0; k < 3000; ++k) {
     const double lo = r.uni(-5, 5), hi = lo + r.logu(0.01, 5);

@@ -32,7 +32,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 //   t = 1   : phase pi     -> z = 0,    v = -A w,                      a = 0
 //   t = 1.5 : phase 3 pi/2 -> z = -A,   v = 0,                         a = +A w^2 (bottom)
 //   t = 1/6 : phase pi/6   -> z = A/2,  v = A w sqrt(3)/2,             a = -A w^2 / 2
-TEST(Drive, KnownPhases) {
+TEST(EngineDrive, KnownPhases) {
   const Drive d(0.25, 0.5);
   const double w = kPi, Aw = 0.25 * kPi, Aw2 = 0.25 * kPi * kPi;
   EXPECT_DOUBLE_EQ(d.omega(), w);
@@ -69,7 +69,7 @@ TEST(Drive, KnownPhases) {
 
 // Retuning keeps the phase (and the reduced phase) continuous at the retune time, and from then on
 // the phase advances at the new 2 pi f. Changing A only at sin(phase) = 0 keeps z continuous.
-TEST(Drive, RetuneKeepsPhaseContinuous) {
+TEST(EngineDrive, RetuneKeepsPhaseContinuous) {
   Drive d(0.25, 0.5);
   const double t1 = 3.3;
   const double p_before = d.phase(t1), rp_before = d.reduced_phase(t1);
@@ -112,7 +112,7 @@ TEST(Drive, RetuneKeepsPhaseContinuous) {
 
 // reduced_phase lies in [0, 2 pi) for every time, positive or negative phases, large phases,
 // and phases a rounding error below a multiple of 2 pi (where p + 2 pi rounds to 2 pi).
-TEST(Drive, ReducedPhaseRange) {
+TEST(EngineDrive, ReducedPhaseRange) {
   const Drive d(0.25, 0.5);
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1e4, 1e4);
@@ -139,7 +139,7 @@ TEST(Drive, ReducedPhaseRange) {
 
 // plane(now, offset, side) describes the plate as seen from `now`:
 // offset + A sin(phase0 + w tau) = offset + z(now + tau).
-TEST(Drive, PlaneMatchesZ) {
+TEST(EngineDrive, PlaneMatchesZ) {
   Drive d(0.3, 0.7, 2.0, 1.1);
   for (double now : {0.0, 1.234, 17.5, -3.0}) {
     for (int side : {+1, -1}) {
@@ -174,7 +174,7 @@ void check(const Calendar& c, const std::vector<double>& key) {
 }
 }  // namespace
 
-TEST(Calendar, ResetIsAllInfinite) {
+TEST(EngineCalendar, ResetIsAllInfinite) {
   Calendar c;
   c.reset(5);
   EXPECT_EQ(c.size(), 5);
@@ -202,7 +202,7 @@ TEST(Calendar, ResetIsAllInfinite) {
 
 // Thousands of random updates (decrease, increase, unchanged, infinity, ties) against a
 // brute-force minimum, for several heap sizes.
-TEST(Calendar, RandomUpdatesMatchBruteForce) {
+TEST(EngineCalendar, RandomUpdatesMatchBruteForce) {
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int n : {1, 2, 3, 7, 64, 1000}) {
@@ -232,7 +232,7 @@ TEST(Calendar, RandomUpdatesMatchBruteForce) {
 
 // Event-loop pattern: repeatedly take the top, move it later (or to infinity); the times taken
 // are nondecreasing and each is the brute-force minimum; draining to infinity empties it.
-TEST(Calendar, DrainInOrderWithTies) {
+TEST(EngineCalendar, DrainInOrderWithTies) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const int n = 500;

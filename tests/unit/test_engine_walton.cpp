@@ -65,7 +65,7 @@ Vec3 surface_velocity(const Vec3& n, const Vec3& v1, const Vec3& w1, const Vec3&
 // vn = 0.1 -> 1 - 0.3 * 0.1^0.75 = 1 - 0.3 * 0.1778279410 = 0.9466516177;
 // vn = 2 -> 1 - 0.3 * 1.68179 = 0.4955 < e0, clamped to 0.7.
 // ---------------------------------------------------------------------------------------------
-TEST(WaltonRestitution, VelocityDependentLawEq7) {
+TEST(EngineWaltonRestitution, VelocityDependentLawEq7) {
   const Material m = paper_material();
   EXPECT_DOUBLE_EQ(normal_restitution(m, 0.0, 1.0), 1.0);
   EXPECT_NEAR(normal_restitution(m, 1.0, 1.0), 0.7, kTight);
@@ -93,7 +93,7 @@ TEST(WaltonRestitution, VelocityDependentLawEq7) {
 }
 
 // The constant law (RestitutionLaw::Constant): e = e0 for every approach speed, also vn = 0.
-TEST(WaltonRestitution, ConstantLaw) {
+TEST(EngineWaltonRestitution, ConstantLaw) {
   const Material m = paper_material(RestitutionLaw::Constant);
   for (double vn : {0.0, 1e-12, 0.1, 1.0, 3.0, 100.0}) EXPECT_DOUBLE_EQ(normal_restitution(m, vn, 1.0), 0.7);
 }
@@ -108,7 +108,7 @@ TEST(WaltonRestitution, ConstantLaw) {
 // The crossover is at vs / vn = 2.975 / 1.35 = 2.2037...
 // mu = 0 -> -1 (frictionless); vs = 0 -> -1 (the paper's special case, "treated as frictionless").
 // ---------------------------------------------------------------------------------------------
-TEST(WaltonRestitution, TangentialEq8) {
+TEST(EngineWaltonRestitution, TangentialEq8) {
   const Material m = paper_material();
   EXPECT_DOUBLE_EQ(tangential_restitution(m, 0.7, 1.0, 0.2, 0.4), 0.35);
   EXPECT_NEAR(tangential_restitution(m, 0.7, 1.0, 5.0, 0.4), -0.405, kTight);
@@ -149,7 +149,7 @@ TEST(WaltonRestitution, TangentialEq8) {
 //   Check: v12t* = 0.2 - 0.54/7 = 0.86/7 = 0.122857; (1/2) x x (w1* + w2*) = -0.192857 y
 //          vs* = -0.07 y = -0.35 * 0.2 y. Impulse J = dv1 = (0.85, -0.27/7, 0).
 // ---------------------------------------------------------------------------------------------
-TEST(WaltonCollision, HandGrainGrainSticking) {
+TEST(EngineWaltonCollision, HandGrainGrainSticking) {
   const Material m = paper_material(RestitutionLaw::Constant);
   const Contact c{{1, 0, 0}, {-1, 0.2, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}, 1.0, 0.4, false};
   const auto out = walton_collision(m, c, 1.0);
@@ -179,7 +179,7 @@ TEST(WaltonCollision, HandGrainGrainSticking) {
 //   w1* = (1, 0, -1.875) (the spin along n is untouched), w2* = (0, 0, -0.475)
 //   Check: v12t* = (0, -0.65, 0); (1/2) x x (1, 0, -2.35) = (0, 1.175, 0); vs* = 0.525 y = 0.15 * 3.5 y.
 // ---------------------------------------------------------------------------------------------
-TEST(WaltonCollision, HandGrainGrainSliding) {
+TEST(EngineWaltonCollision, HandGrainGrainSliding) {
   const Material m = paper_material(RestitutionLaw::Constant);
   const Contact c{{1, 0, 0}, {-1, 0.2, 0}, {1, 0, -4}, {0, 0, 0}, {0, 0, -2.6}, 1.0, 0.4, false};
   const auto out = walton_collision(m, c, 1.0);
@@ -208,7 +208,7 @@ TEST(WaltonCollision, HandGrainGrainSliding) {
 //   Check: vs* = 0.86/7 x + (1/2) z x (0, 0.2700/0.7, 0) = (0.122857 - 0.192857) x = -0.07 x.
 // The plate (body 2) is not changed.
 // ---------------------------------------------------------------------------------------------
-TEST(WaltonCollision, HandMovingPlateSticking) {
+TEST(EngineWaltonCollision, HandMovingPlateSticking) {
   const Material m = paper_material(RestitutionLaw::Constant);
   const Contact c{{0, 0, 1}, {0.2, 0, -1}, {0, 0, 0}, {0, 0, 0.8}, {0, 0, 0}, 1.0, 0.4, true};
   const auto out = walton_collision(m, c, 1.0);
@@ -234,7 +234,7 @@ TEST(WaltonCollision, HandMovingPlateSticking) {
 //   dw1 = 2 (0.85 / 1.4) z x (6.3, 0, 0) = (0, 7.65, 0) -> w1* = (0, -4.55, 0.5).
 //   Check: vs* = -1.33 x + (1/2) z x (0, -4.55, 0.5) = (-1.33 + 2.275) x = 0.945 x = 0.15 * 6.3 x.
 // ---------------------------------------------------------------------------------------------
-TEST(WaltonCollision, HandMovingPlateSliding) {
+TEST(EngineWaltonCollision, HandMovingPlateSliding) {
   const Material m = paper_material(RestitutionLaw::Constant);
   const Contact c{{0, 0, 1}, {0.2, 0, -1}, {0, -12.2, 0.5}, {0, 0, 0.8}, {0, 0, 0}, 1.0, 0.4, true};
   const auto out = walton_collision(m, c, 1.0);
@@ -251,7 +251,7 @@ TEST(WaltonCollision, HandMovingPlateSliding) {
 // Velocity-dependent law on the plate: vn = 1.8 > sqrt(g sigma) gives e = e0 (Eq. 7 clamps);
 // vn = 0.25 gives e = 1 - 0.3 * 0.25^0.75 = 1 - 0.3 * 0.353553 = 0.8939340, and the post-collision
 // normal relative velocity is 0.25 e.  The elastic (TC) flag gives e = 1, beta = -1.
-TEST(WaltonCollision, VelocityDependentAndElastic) {
+TEST(EngineWaltonCollision, VelocityDependentAndElastic) {
   const Material m = paper_material();
   const Contact c{{0, 0, 1}, {0.2, 0, 0.55}, {0, 0, 0}, {0, 0, 0.8}, {0, 0, 0}, 1.0, 0.4, true};
   const auto out = walton_collision(m, c, 1.0);
@@ -300,7 +300,7 @@ TEST(WaltonCollision, VelocityDependentAndElastic) {
 //      dE = -(m_eff / 2) [(1 - e^2) vn^2 + K/(1+K) (1 - beta^2) vs^2], m_eff = 1/2 pair, 1 wall;
 //  * Coulomb: |J_t| <= mu |J_n|, with equality when sliding.
 // ---------------------------------------------------------------------------------------------
-TEST(WaltonCollision, RandomDefinitionsAndConservation) {
+TEST(EngineWaltonCollision, RandomDefinitionsAndConservation) {
   std::mt19937_64 rng(20040301);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto uni = [&](double a, double b) { return a + (b - a) * u(rng); };
@@ -393,10 +393,13 @@ TEST(WaltonCollision, RandomDefinitionsAndConservation) {
     const double Jn = dot(out.impulse, n);
     const Vec3 Jt = out.impulse - Jn * n;
     EXPECT_GT(Jn, 0.0);
-    // (the tangential part is extracted as J - (J.n) n: rounding of order 1e-15 |J|)
-    EXPECT_LE(norm(Jt), m.mu * std::abs(Jn) * (1 + 1e-12) + 1e-14 * norm(out.impulse));
+    // Rounding: the tangential part is extracted as J - (J.n) n (error ~ 1e-15 |J|), and J_t is
+    // proportional to 1 + beta, which carries an absolute rounding error ~ eps when
+    // beta = -1 + mu (1 + e)(1 + 1/K) vn / vs is close to -1 (relative error eps / (1 + beta)).
+    const double rel = 1e-12 + 4e-16 / std::max(1 + out.beta, 1e-300);
+    EXPECT_LE(norm(Jt), m.mu * std::abs(Jn) * (1 + rel) + 1e-14 * norm(out.impulse));
     if (out.sliding) {
-      EXPECT_NEAR(norm(Jt), m.mu * std::abs(Jn), 1e-12 * (1 + std::abs(Jn)));
+      EXPECT_NEAR(norm(Jt), m.mu * std::abs(Jn), rel * m.mu * std::abs(Jn) + 1e-14 * norm(out.impulse));
     }
     // Spin changes are perpendicular to n (no torque about the normal).
     EXPECT_NEAR(dot(out.dw1, n), 0.0, tol / sigma);
