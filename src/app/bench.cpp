@@ -64,7 +64,7 @@ Result layer(const std::string& name, std::int64_t n, double Lx, double Ly, doub
   const double H = static_cast<double>(n) * std::numbers::pi / 6.0 / (0.58 * Lx * Ly);
   const double f = fstar / std::sqrt(H), w = 2 * std::numbers::pi * f, A = Gamma / (w * w);
   sim::Materials m{paper_material(), paper_material(), paper_material()};
-  sim::Engine e(g, m, physics::Drive(A, f), sim::random_initial_state(g, n, 1, 0.5, A));
+  sim::Engine e(g, m, physics::Drive(A, f), sim::random_initial_state(g, n, 1, 5.0, A));
   const double T = 1.0 / f;
   auto cycle = [&] {
     e.advance_to(e.time() + T);

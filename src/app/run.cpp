@@ -120,7 +120,10 @@ struct Session {
     for (const auto& s : config.stages) total += s.cycles;
     auto progress = std::make_unique<output::ProgressReporter>(total, out.progress_seconds, quiet);
     auto ck = std::make_unique<output::Checkpointer>(dir.checkpoint(), out.checkpoint_every, config_toml);
-    ck->before_write([r = results.get()] { r->snapshot(); });
+    ck->before_write([r = results.get(), d = dir](const sim::RunPosition& p) {
+      r->snapshot();
+      write_status(d, "running", p);
+    });
     for (sim::Observer* o : std::initializer_list<sim::Observer*>{series.get(), strobe.get(), gsd.get(), hydro.get()})
       ck->keep_state_of(o);
     checkpointer = ck.get();

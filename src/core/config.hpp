@@ -48,7 +48,9 @@ struct SystemSpec {
   double diameter = 1.0;       // grain diameter [sigma]
   double K = 0.4;              // 4 I / (m sigma^2); 2/5 for a uniform sphere
   double gravity = 1.0;        // [g]
-  double initial_speed = 0.5;  // rms speed of the initial random velocities [sqrt(g sigma)]
+  // rms speed of the initial random velocities [sqrt(g sigma)]: a hot gas that settles by the
+  // dynamics; a cold lattice would land as one compact slab, a costly first impact.
+  double initial_speed = 5.0;
   std::string initial_state;   // path of a saved state (checkpoint) to start from; empty = random
 };
 

@@ -21,7 +21,7 @@
 //   diameter = 1.0        float > 0              grain diameter
 //   K = 0.4               float in (0, 1]        4 I / (m sigma^2)
 //   gravity = 1.0         float > 0
-//   initial_speed = 0.5   float >= 0             rms speed of the random initial velocities
+//   initial_speed = 5.0   float >= 0             rms speed of the random initial velocities
 //   initial_state = ""    string                 checkpoint to start from; "" = random
 //
 //   N or depth: if depth > 0 is given and N is not, N = round(depth 0.58 Lx Ly / (pi/6));

@@ -9,7 +9,7 @@ void Checkpointer::on_cycle_end(const sim::Engine& e, const sim::Context& ctx) {
 
 void Checkpointer::write(const sim::Engine& e, const sim::RunPosition& pos) {
   if (pos.cycle == last_cycle_) return;  // already written at this boundary
-  if (before_write_) before_write_();
+  if (before_write_) before_write_(pos);
   io::Checkpoint c = io::capture(e, pos, config_toml_);
   for (const auto* o : stateful_) c.observers[o->name()] = o->save_state();
   io::write_checkpoint(path_, c);

@@ -15,8 +15,9 @@ class Checkpointer : public sim::Observer {
   Checkpointer(std::string path, std::int64_t every, std::string config_toml)
       : path_(std::move(path)), every_(every), config_toml_(std::move(config_toml)) {}
 
-  // Called just before each checkpoint is written (the results file snapshots itself).
-  void before_write(std::function<void()> f) { before_write_ = std::move(f); }
+  // Called just before each checkpoint is written (the results file snapshots itself, the
+  // status file records the position).
+  void before_write(std::function<void(const sim::RunPosition&)> f) { before_write_ = std::move(f); }
   // Observers whose state goes into the checkpoint with the engine.
   void keep_state_of(sim::Observer* o) { stateful_.push_back(o); }
 
@@ -31,7 +32,7 @@ class Checkpointer : public sim::Observer {
   std::int64_t every_;
   std::string config_toml_;
   std::vector<sim::Observer*> stateful_;
-  std::function<void()> before_write_;
+  std::function<void(const sim::RunPosition&)> before_write_;
   std::int64_t written_ = 0;
   std::int64_t last_cycle_ = -1;
 };

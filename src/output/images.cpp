@@ -37,7 +37,8 @@ std::vector<std::string> write_images(const std::string& results_h5, const std::
       std::vector<double> big(frame * s * s);
       for (int y = 0; y < ny * s; ++y)
         for (int x = 0; x < nx * s; ++x)
-          big[static_cast<std::size_t>(y) * nx * s + x] = last[static_cast<std::size_t>(y / s) * nx + x / s];
+          big[static_cast<std::size_t>(ny * s - 1 - y) * nx * s + x] =  // y up, as in a plot
+              last[static_cast<std::size_t>(y / s) * nx + x / s];
       const std::string p = image_dir + "/column_density.png";
       io::write_png_gray(p, nx * s, ny * s, big, 0, 0);
       written.push_back(p);

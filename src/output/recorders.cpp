@@ -1,5 +1,6 @@
 #include "output/recorders.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 
@@ -173,7 +174,18 @@ void StrobeRecorder::on_sample(const sim::Engine& e, const sim::Context& ctx, co
   const auto profile = analysis::y_average(cd);
   const auto env = analysis::envelope_height(s, env_grid_, dz_);
   const auto mode = analysis::dominant_mode(env);
-  const auto pat = analysis::classify_pattern(cd);
+  auto pat = analysis::classify_pattern(cd);
+  if (pat.type == analysis::PatternType::Disordered) {
+    // Counting noise alone makes a flat layer look disordered: call it flat when the column
+    // density varies no more than Poisson counts would (variance <= 2 x mean).
+    double sum = 0, sum2 = 0;
+    for (double c : cd.data) { sum += c; sum2 += c * c; }
+    const double n = static_cast<double>(cd.data.size()), mean = sum / n;
+    if (sum2 / n - mean * mean <= 2.0 * mean) {
+      pat.type = analysis::PatternType::Flat;
+      pat.label = analysis::to_string(pat.type);
+    }
+  }
   const double row[] = {s.time, static_cast<double>(ctx.position.cycle),
                         static_cast<double>(ctx.position.stage), mode.amplitude, mode.wavelength,
                         mode.kx, mode.ky, static_cast<double>(static_cast<int>(pat.type)),
@@ -230,11 +242,13 @@ void TrajectoryWriter::restore_state(std::string_view state) {
 HydroRecorder::HydroRecorder(ResultsFile& file, double dz, std::int32_t n_phase)
     : file_(file), dz_(dz), n_phase_(n_phase), profiles_(dz, n_phase) {}
 
-void HydroRecorder::on_stage_start(const sim::Engine&, const sim::Context&) {
+void HydroRecorder::on_stage_start(const sim::Engine&, const sim::Context& ctx) {
   profiles_ = analysis::HydroProfiles(dz_, n_phase_);
+  stage_name_ = ctx.stage.name;
 }
 
-void HydroRecorder::on_sample(const sim::Engine& e, const sim::Context&, const sim::Sample&) {
+void HydroRecorder::on_sample(const sim::Engine& e, const sim::Context& ctx, const sim::Sample&) {
+  stage_name_ = ctx.stage.name;
   profiles_.add(e.snapshot());
 }
 
@@ -245,7 +259,10 @@ void HydroRecorder::on_cycle_end(const sim::Engine&, const sim::Context& ctx) {
 void HydroRecorder::write(const sim::Context& ctx) {
   if (profiles_.n_z() == 0) return;
   auto& h = file_.h5();
-  const std::string g = "hydro/" + ctx.stage.name;
+  (void)ctx;
+  std::string name = stage_name_;
+  std::replace(name.begin(), name.end(), '/', '_');  // one group per stage, never nested
+  const std::string g = "hydro/" + name;
   const auto np = static_cast<hsize_t>(profiles_.n_phase()), nz = static_cast<hsize_t>(profiles_.n_z());
   std::vector<double> nu, T;
   for (const auto& row : profiles_.nu()) nu.insert(nu.end(), row.begin(), row.end());

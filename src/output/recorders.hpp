@@ -84,11 +84,13 @@ class TrajectoryWriter : public sim::Observer {
 
 // Phase-resolved hydrodynamic fields (paper Fig. 5): volume fraction nu(z) and granular
 // temperature T_g(z) in slabs above the plate's lowest point, binned in drive phase, averaged
-// over every cycle of a stage. Written to /hydro/<stage name>/ at each stage end and checkpoint.
+// over every cycle of a stage. Written to /hydro/<stage name>/ at the stage's end and when the
+// session ends; the running sums are part of the checkpoint.
 class HydroRecorder : public sim::Observer {
  public:
   HydroRecorder(ResultsFile& file, double dz, std::int32_t n_phase);
-  sim::Trigger trigger() const override { return {1, 0.0, n_phase_}; }
+  // Samples at the centres of the phase bins (never on their edges).
+  sim::Trigger trigger() const override { return {1, 0.5 / n_phase_, n_phase_}; }
   void on_sample(const sim::Engine& e, const sim::Context&, const sim::Sample&) override;
   void on_stage_start(const sim::Engine&, const sim::Context&) override;
   void on_cycle_end(const sim::Engine&, const sim::Context& ctx) override;
@@ -103,6 +105,7 @@ class HydroRecorder : public sim::Observer {
   double dz_;
   std::int32_t n_phase_;
   analysis::HydroProfiles profiles_;
+  std::string stage_name_;  // the stage being accumulated
 };
 
 }  // namespace osc::output
