@@ -5,17 +5,6 @@
 
 namespace osc::physics {
 
-double pair_contact_time(const Vec3& r, const Vec3& v, double sigma) {
-  const double b = dot(r, v);
-  if (b >= 0.0) return kNever;  // receding or moving tangentially
-  const double c = norm2(r) - sigma * sigma;
-  if (c <= 0.0) return 0.0;  // overlapping (by rounding) and approaching: collide now
-  const double v2 = norm2(v);
-  const double disc = b * b - v2 * c;
-  if (disc <= 0.0) return kNever;  // miss
-  return c / (-b + std::sqrt(disc));
-}
-
 double plane_contact_time(double gap, double closing_speed) {
   if (closing_speed <= 0.0) return kNever;
   return gap <= 0.0 ? 0.0 : gap / closing_speed;

@@ -3,6 +3,7 @@
 // All return a delay dt >= 0 from "now", or kNever. A contact is only ever reported for bodies
 // that approach each other (Bannerman et al. 2014): overlapping and approaching -> 0,
 // overlapping and receding -> no event.
+#include <cmath>
 #include <limits>
 
 #include "core/vec3.hpp"
@@ -12,8 +13,22 @@ namespace osc::physics {
 inline constexpr double kNever = std::numeric_limits<double>::infinity();
 
 // Two free grains (gravity cancels in the relative motion, so |r + v t| = sigma is a quadratic).
-// r = r1 - r2, v = v1 - v2. Cancellation-free root.
-double pair_contact_time(const Vec3& r, const Vec3& v, double sigma);
+// r = r1 - r2, v = v1 - v2. Cancellation-free root. The hot path of the engine, hence inline:
+// the _within form answers kNever as soon as the root is provably later than `horizon`
+// (the root is at least c / (2 |r.v|), c = |r|^2 - sigma^2), before any square root.
+inline double pair_contact_time_within(const Vec3& r, const Vec3& v, double sigma, double horizon) {
+  const double b = dot(r, v);
+  if (b >= 0.0) return kNever;  // receding or moving tangentially
+  const double c = norm2(r) - sigma * sigma;
+  if (c <= 0.0) return 0.0;  // overlapping (by rounding) and approaching: collide now
+  if (c >= -2.0 * b * horizon) return kNever;
+  const double disc = b * b - norm2(v) * c;
+  if (disc <= 0.0) return kNever;  // miss
+  return c / (-b + std::sqrt(disc));
+}
+inline double pair_contact_time(const Vec3& r, const Vec3& v, double sigma) {
+  return pair_contact_time_within(r, v, sigma, kNever);
+}
 
 // A grain closing on a fixed plane: gap >= 0 is the distance still to go, closing_speed > 0 when
 // approaching. Used for rigid sidewalls (they move only vertically with the container).

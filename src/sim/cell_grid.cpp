@@ -22,6 +22,10 @@ void CellGrid::build(const Spec& spec, std::int32_t n_grains) {
     n_[2] /= 2;
     w_[2] = spec.length[2] / n_[2];
   }
+  int k = 0;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) offsets_[k++] = (dz * n_[1] + dy) * n_[0] + dx;
   head_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], -1);
   next_.assign(n_grains, -1);
   prev_.assign(n_grains, -1);

@@ -57,9 +57,25 @@ class CellGrid {
   std::int32_t head(std::int32_t c) const { return head_[c]; }
   std::int32_t next(std::int32_t i) const { return next_[i]; }
 
+  // True if a neighbour cell of cc lies across a periodic boundary (so pairs need the
+  // minimum image) or outside a non-periodic axis.
+  bool near_periodic_edge(const CellCoord& cc) const {
+    const std::int32_t k[3] = {cc.ix, cc.iy, cc.iz};
+    for (int a = 0; a < 3; ++a)
+      if (periodic_[a] && (k[a] == 0 || k[a] == n_[a] - 1)) return true;
+    return false;
+  }
+
   // Calls f(j) for every grain in the 27 cells around cc (each cell once).
   template <class F>
   void for_each_neighbour(const CellCoord& cc, F&& f) const {
+    if (cc.ix > 0 && cc.ix < n_[0] - 1 && cc.iy > 0 && cc.iy < n_[1] - 1 && cc.iz > 0 &&
+        cc.iz < n_[2] - 1) {
+      // Interior cell: fixed offsets, no wrapping.
+      for (const std::int32_t off : offsets_)
+        for (std::int32_t j = head_[cc.c + off]; j >= 0; j = next_[j]) f(j);
+      return;
+    }
     std::int32_t xs[3], ys[3], zs[3];
     const int nxs = neighbours(0, cc.ix, xs), nys = neighbours(1, cc.iy, ys),
               nzs = neighbours(2, cc.iz, zs);
@@ -89,6 +105,7 @@ class CellGrid {
   std::array<double, 3> w_{1, 1, 1};
   std::array<double, 3> origin_{0, 0, 0};
   std::array<bool, 3> periodic_{true, true, true};
+  std::array<std::int32_t, 27> offsets_{};  // linear offsets of the 27 neighbours
   std::vector<std::int32_t> head_, next_, prev_;
   std::vector<CellCoord> where_;
 };

@@ -166,22 +166,6 @@ void Engine::advance(std::int32_t i) {
   p.t = now_;
 }
 
-Vec3 Engine::minimum_image(Vec3 d) const {
-  if (!geo_.walls_x) {
-    if (d.x > 0.5 * geo_.Lx) d.x -= geo_.Lx;
-    else if (d.x < -0.5 * geo_.Lx) d.x += geo_.Lx;
-  }
-  if (!geo_.walls_y) {
-    if (d.y > 0.5 * geo_.Ly) d.y -= geo_.Ly;
-    else if (d.y < -0.5 * geo_.Ly) d.y += geo_.Ly;
-  }
-  if (geo_.Lz > 0) {
-    if (d.z > 0.5 * geo_.Lz) d.z -= geo_.Lz;
-    else if (d.z < -0.5 * geo_.Lz) d.z += geo_.Lz;
-  }
-  return d;
-}
-
 void Engine::predict(std::int32_t i) {
   advance(i);
   const Grain& p = g_[i];
@@ -233,44 +217,38 @@ void Engine::predict(std::int32_t i) {
 }
 
 void Engine::predict_pairs(std::int32_t i, Event& best) const {
+  // The earliest collision of grain i before best.time, if any. Grain i's state is at now.
+  // Everything the inner loop needs, in registers.
+  const Vec3 ra = g_[i].r, va = g_[i].v;
+  const double now = now_, g = geo_.gravity, sigma = geo_.sigma;
+  const Grain* grains = g_.data();
+  double horizon = best.time - now;
+  std::int32_t best_j = -1;
+  auto consider = [&]<bool kWrap>(std::int32_t j) {
+    const Grain& b = grains[j];
+    const double dt = now - b.t;  // bring j to now (exact free flight)
+    const Vec3 rj{b.r.x + b.v.x * dt, b.r.y + b.v.y * dt, b.r.z + (b.v.z - 0.5 * g * dt) * dt};
+    const Vec3 d = kWrap ? minimum_image(ra - rj) : ra - rj;
+    const Vec3 dv{va.x - b.v.x, va.y - b.v.y, va.z - (b.v.z - g * dt)};
+    const double t = physics::pair_contact_time_within(d, dv, sigma, horizon);
+    if (t < horizon) {
+      horizon = t;
+      best_j = j;
+    }
+  };
   if (brute_force_) {
     for (std::int32_t j = 0; j < size(); ++j)
-      if (j != i) consider_pair<true>(i, j, best);
-    return;
-  }
-  // Away from the periodic edges no neighbour is an image: skip the minimum-image arithmetic.
-  const CellCoord& cc = cells_.cell_of(i);
-  auto edge = [&](int a, std::int32_t k) {
-    return cells_.periodic(a) && (k == 0 || k == cells_.count(a) - 1);
-  };
-  if (edge(0, cc.ix) || edge(1, cc.iy) || edge(2, cc.iz)) {
-    cells_.for_each_neighbour(cc, [&](std::int32_t j) {
-      if (j != i) consider_pair<true>(i, j, best);
+      if (j != i) consider.template operator()<true>(j);
+  } else if (cells_.near_periodic_edge(cells_.cell_of(i))) {
+    cells_.for_each_neighbour(cells_.cell_of(i), [&](std::int32_t j) {
+      if (j != i) consider.template operator()<true>(j);
     });
-  } else {
-    cells_.for_each_neighbour(cc, [&](std::int32_t j) {
-      if (j != i) consider_pair<false>(i, j, best);
+  } else {  // no neighbour is a periodic image: skip the minimum-image arithmetic
+    cells_.for_each_neighbour(cells_.cell_of(i), [&](std::int32_t j) {
+      if (j != i) consider.template operator()<false>(j);
     });
   }
-}
-
-template <bool kWrap>
-void Engine::consider_pair(std::int32_t i, std::int32_t j, Event& best) const {
-  const Grain& a = g_[i];
-  const Grain& b = g_[j];
-  const double dt = now_ - b.t;
-  const double g = geo_.gravity;
-  Vec3 rj{b.r.x + b.v.x * dt, b.r.y + b.v.y * dt, b.r.z + (b.v.z - 0.5 * g * dt) * dt};
-  const Vec3 vj{b.v.x, b.v.y, b.v.z - g * dt};
-  const Vec3 d = kWrap ? minimum_image(a.r - rj) : a.r - rj;
-  const Vec3 dv = a.v - vj;
-  const double bdot = dot(d, dv);
-  if (bdot >= 0.0) return;  // receding
-  const double c = norm2(d) - geo_.sigma * geo_.sigma;
-  // The root is at least c / (2 |b|): skip the square root when that is already too late.
-  if (c > 0.0 && now_ + c / (-2.0 * bdot) >= best.time) return;
-  const double t = physics::pair_contact_time(d, dv, geo_.sigma);
-  if (now_ + t < best.time) best = {now_ + t, j, count_[j], EventKind::Collision, 0, false};
+  if (best_j >= 0) best = {now + horizon, best_j, count_[best_j], EventKind::Collision, 0, false};
 }
 
 bool Engine::tc_elastic(std::int32_t i, std::int32_t j, double tc) const {

@@ -126,14 +126,26 @@ class Engine {
   void advance(std::int32_t i);
   void predict(std::int32_t i);
   void predict_pairs(std::int32_t i, events::Event& best) const;
-  template <bool kWrap>
-  void consider_pair(std::int32_t i, std::int32_t j, events::Event& best) const;
   void collide_pair(std::int32_t i, std::int32_t j);
   void collide_wall(std::int32_t i, const events::Event& ev);
   void cross_cell(std::int32_t i, const events::Event& ev);
   void rebuild_cells();
   void sort_by_cell();
-  Vec3 minimum_image(Vec3 d) const;
+  Vec3 minimum_image(Vec3 d) const {  // nearest periodic image of a separation
+    if (!geo_.walls_x) {
+      if (d.x > 0.5 * geo_.Lx) d.x -= geo_.Lx;
+      else if (d.x < -0.5 * geo_.Lx) d.x += geo_.Lx;
+    }
+    if (!geo_.walls_y) {
+      if (d.y > 0.5 * geo_.Ly) d.y -= geo_.Ly;
+      else if (d.y < -0.5 * geo_.Ly) d.y += geo_.Ly;
+    }
+    if (geo_.Lz > 0) {
+      if (d.z > 0.5 * geo_.Lz) d.z -= geo_.Lz;
+      else if (d.z < -0.5 * geo_.Lz) d.z += geo_.Lz;
+    }
+    return d;
+  }
   bool tc_elastic(std::int32_t i, std::int32_t j, double tc) const;
   void note_overlap(std::int32_t i, std::int32_t j, double depth);
   void watch_for_collapse(std::int32_t i, const events::Event& ev);
