@@ -28,6 +28,7 @@ struct Result {
   std::uint64_t collisions = 0, events = 0;
   double wall = 0, per_grain_per_cycle = 0;
   long peak_rss = 0;
+  std::size_t engine_bytes = 0;  // the engine's own arrays
 };
 
 Material paper_material() { return {0.7, 0.35, 0.5, RestitutionLaw::VelocityDependent, 0.0}; }
@@ -52,7 +53,9 @@ Result elastic(const std::string& name, std::int64_t n, double phi, double secon
     wall = std::chrono::duration<double>(Clock::now() - start).count();
   }
   const auto& c = e.counters();
-  return {name, n, c.collisions() - c0.collisions(), c.events() - c0.events(), wall, 0, 0};
+  Result r{name, n, c.collisions() - c0.collisions(), c.events() - c0.events(), wall, 0, 0};
+  r.engine_bytes = e.memory_bytes();
+  return r;
 }
 
 // A driven layer with the paper's frictional material, measured over whole cycles.
@@ -85,6 +88,7 @@ Result layer(const std::string& name, std::int64_t n, double Lx, double Ly, doub
   Result r{name, n, c.collisions() - c0.collisions(), c.events() - c0.events(), wall, 0, 0};
   const double pair = static_cast<double>(c.pair - c0.pair), wallc = static_cast<double>(c.plate - c0.plate);
   r.per_grain_per_cycle = (2 * pair + wallc) / (static_cast<double>(n) * cycles);
+  r.engine_bytes = e.memory_bytes();
   return r;
 }
 
@@ -96,7 +100,8 @@ nlohmann::json to_json(const Result& r) {
                    {"events_per_collision", r.collisions ? double(r.events) / r.collisions : 0.0},
                    {"wall_seconds", r.wall},
                    {"peak_rss_bytes", r.peak_rss},
-                   {"bytes_per_grain", r.N ? double(r.peak_rss) / r.N : 0.0}};
+                   {"bytes_per_grain", r.N ? double(r.peak_rss) / r.N : 0.0},
+                   {"engine_bytes_per_grain", r.N ? double(r.engine_bytes) / r.N : 0.0}};
   if (r.per_grain_per_cycle > 0) j["collisions_per_grain_per_cycle"] = r.per_grain_per_cycle;
   return j;
 }
@@ -115,6 +120,7 @@ Result in_child(const std::function<Result()>& run) {
     j["peak_rss_bytes"] = static_cast<long>(u.ru_maxrss) * 1024;
     j["events"] = r.events;
     j["per_grain_per_cycle"] = r.per_grain_per_cycle;
+    j["engine_bytes"] = r.engine_bytes;
     const std::string s = j.dump();
     if (write(fd[1], s.data(), s.size()) < 0) _exit(1);
     _exit(0);
@@ -137,6 +143,7 @@ Result in_child(const std::function<Result()>& run) {
   r.wall = j["wall_seconds"];
   r.peak_rss = j["peak_rss_bytes"];
   r.per_grain_per_cycle = j["per_grain_per_cycle"];
+  r.engine_bytes = j["engine_bytes"];
   return r;
 }
 
@@ -157,17 +164,18 @@ int bench_command(const BenchOptions& o) {
     if (!known) throw std::invalid_argument("unknown benchmark case '" + name + "' (cases: elastic-10k, elastic-100k, layer-quasi2d, layer-3d)");
   }
   nlohmann::json all = nlohmann::json::array();
-  if (!o.json) fmt::print("{:<15} {:>8} {:>14} {:>12} {:>10} {:>12} {:>10}\n", "case", "N", "collisions/s",
-                          "events/coll", "wall [s]", "bytes/grain", "coll/grain/cycle");
+  if (!o.json)
+    fmt::print("{:<15} {:>8} {:>14} {:>12} {:>10} {:>12} {:>14} {:>10}\n", "case", "N", "collisions/s",
+               "events/coll", "wall [s]", "rss B/grain", "engine B/grain", "coll/grain/cycle");
   for (const auto& [name, run] : cases) {
     if (!o.cases.empty() && std::find(o.cases.begin(), o.cases.end(), name) == o.cases.end()) continue;
     const Result r = in_child(run);
     const auto j = to_json(r);
     all.push_back(j);
     if (!o.json)
-      fmt::print("{:<15} {:>8} {:>14.4g} {:>12.3f} {:>10.2f} {:>12.0f} {:>10}\n", name, r.N,
+      fmt::print("{:<15} {:>8} {:>14.4g} {:>12.3f} {:>10.2f} {:>12.0f} {:>14.0f} {:>10}\n", name, r.N,
                  j["collisions_per_second"].get<double>(), j["events_per_collision"].get<double>(), r.wall,
-                 j["bytes_per_grain"].get<double>(),
+                 j["bytes_per_grain"].get<double>(), j["engine_bytes_per_grain"].get<double>(),
                  r.per_grain_per_cycle > 0 ? fmt::format("{:.1f}", r.per_grain_per_cycle) : "-");
     std::fflush(stdout);
   }

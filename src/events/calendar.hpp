@@ -15,6 +15,9 @@ class Calendar {
   double top_time() const { return key_[heap_[0]]; }
   double time_of(std::int32_t i) const { return key_[i]; }
   std::int32_t size() const { return static_cast<std::int32_t>(heap_.size()); }
+  std::size_t memory_bytes() const {
+    return (heap_.capacity() + pos_.capacity()) * sizeof(std::int32_t) + key_.capacity() * sizeof(double);
+  }
 
   void update(std::int32_t i, double t) {
     const double old = key_[i];

@@ -57,6 +57,11 @@ class CellGrid {
   std::int32_t head(std::int32_t c) const { return head_[c]; }
   std::int32_t next(std::int32_t i) const { return next_[i]; }
 
+  std::size_t memory_bytes() const {
+    return (head_.capacity() + next_.capacity() + prev_.capacity()) * sizeof(std::int32_t) +
+           where_.capacity() * sizeof(CellCoord);
+  }
+
   // True if a neighbour cell of cc lies across a periodic boundary (so pairs need the
   // minimum image) or outside a non-periodic axis.
   bool near_periodic_edge(const CellCoord& cc) const {

@@ -428,6 +428,13 @@ Snapshot Engine::snapshot() const {
   return s;
 }
 
+std::size_t Engine::memory_bytes() const {
+  return g_.capacity() * sizeof(Grain) + id_.capacity() * sizeof(std::int32_t) +
+         w_.capacity() * sizeof(Vec3) + count_.capacity() * sizeof(std::uint32_t) +
+         ev_.capacity() * sizeof(events::Event) + last_collision_.capacity() * sizeof(double) +
+         calendar_.memory_bytes() + cells_.memory_bytes();
+}
+
 Energies Engine::energies() const {
   const Snapshot s = snapshot();
   const double I = 0.25 * geo_.K * geo_.sigma * geo_.sigma;

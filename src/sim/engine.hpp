@@ -99,6 +99,9 @@ class Engine {
   void set_counters(const Counters& c) { counters_ = c; }
   std::int32_t size() const { return static_cast<std::int32_t>(g_.size()); }
 
+  // Bytes held by the engine's per-grain and per-cell arrays (the benchmark reports it).
+  std::size_t memory_bytes() const;
+
   // State at now (pure: does not touch the running state).
   Snapshot snapshot() const;
   Energies energies() const;
