@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
+
 namespace osc::output {
 
 ProgressReporter::ProgressReporter(std::int64_t total_cycles, double interval_seconds, bool quiet,
@@ -12,13 +14,13 @@ ProgressReporter::ProgressReporter(std::int64_t total_cycles, double interval_se
 
 void ProgressReporter::on_cycle_end(const sim::Engine& e, const sim::Context& ctx) {
   if (quiet_) return;
-  if (start_cycle_ < 0) {  // first cycle of this session: rates count from here
-    start_cycle_ = ctx.position.cycle - 1;
-    start_collisions_ = 0;
+  if (start_cycle_ < 0) {  // rates count from the first cycle this session completed
+    start_cycle_ = ctx.position.cycle;
+    start_collisions_ = e.counters().collisions();
+    start_ = Clock::now();
   }
   const auto now = Clock::now();
-  const double since = std::chrono::duration<double>(now - last_print_).count();
-  if (since >= (tty_ ? 0.25 : interval_)) {
+  if (std::chrono::duration<double>(now - last_print_).count() >= (tty_ ? 0.25 : interval_)) {
     print(e, ctx, false);
     last_print_ = now;
   }
@@ -33,17 +35,17 @@ void ProgressReporter::on_finish(const sim::Engine& e, const sim::Context& ctx) 
 
 void ProgressReporter::print(const sim::Engine& e, const sim::Context& ctx, bool final) {
   const double wall = std::chrono::duration<double>(Clock::now() - start_).count();
-  if (start_collisions_ == 0 && !final) start_collisions_ = 1;  // marks "started"
-  const auto done = ctx.position.cycle;
-  const double cycles_here = static_cast<double>(done - std::max<std::int64_t>(start_cycle_, 0));
-  const double rate_cycles = wall > 0 ? cycles_here / wall : 0.0;
-  const double eta = rate_cycles > 0 ? static_cast<double>(total_ - done) / rate_cycles : 0.0;
-  const double coll_rate = wall > 0 ? static_cast<double>(e.counters().collisions()) / wall : 0.0;
+  const std::int64_t done = ctx.position.cycle;
+  const double cycles = static_cast<double>(done - std::max<std::int64_t>(start_cycle_, 0));
+  const double collisions = static_cast<double>(e.counters().collisions() - start_collisions_);
+  const double cycle_rate = wall > 0 ? cycles / wall : 0.0;
+  const double eta = cycle_rate > 0 ? static_cast<double>(total_ - done) / cycle_rate : 0.0;
+  const auto stage = std::min<std::int64_t>(ctx.position.stage + 1,
+                                            static_cast<std::int64_t>(ctx.config.stages.size()));
   const std::string line = fmt::format(
-      "stage {} '{}' | cycle {}/{} | t = {:.1f} | {:.3g} collisions/s | {:.1f} cycles/s | ETA {:.0f} s",
-      std::min<std::int64_t>(ctx.position.stage + 1, static_cast<std::int64_t>(ctx.config.stages.size())),
-      ctx.stage.name, done, total_, e.time(), coll_rate, rate_cycles,
-      final ? 0.0 : eta);
+      "stage {} '{}' | cycle {}/{} | t = {:.1f} | {:.3g} collisions/s | ETA {}",
+      stage, ctx.stage.name, done, total_, e.time(), wall > 0 ? collisions / wall : 0.0,
+      final ? std::string("done") : cycle_rate > 0 ? fmt::format("{:.0f} s", eta) : std::string("-"));
   if (tty_) fmt::print(out_, "\r\033[K{}", line);
   else fmt::print(out_, "{}\n", line);
   std::fflush(out_);

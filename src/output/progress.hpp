@@ -23,7 +23,7 @@ class ProgressReporter : public sim::Observer {
   bool quiet_, tty_;
   std::FILE* out_;
   Clock::time_point start_, last_print_;
-  std::uint64_t start_collisions_ = 0;
+  std::uint64_t start_collisions_ = 0;  // at the first completed cycle of this session
   std::int64_t start_cycle_ = -1;
 };
 
