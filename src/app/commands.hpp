@@ -2,6 +2,7 @@
 // The subcommands of the oscillon command line. Each returns the process exit status:
 //   0 finished, 1 error, 2 bad input (configuration or arguments), 3 stopped by a signal
 //   (a checkpoint was written: `oscillon resume DIR` continues).
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,14 @@ struct BenchOptions {
   bool quick = false;              // smaller cases, for tests
 };
 int bench_command(const BenchOptions& o);
+
+// oscillon analyze DIR [--every N]: recompute the strobed measurements from trajectory.gsd,
+// write DIR/analysis.h5 and DIR/analysis.csv, compare with results.h5 (docs/outputs.md).
+struct AnalyzeOptions {
+  std::string dir;
+  std::int64_t every = 1;  // analyse every N-th trajectory frame
+};
+int analyze_command(const AnalyzeOptions& o);
 
 inline constexpr int kExitOk = 0, kExitError = 1, kExitBadInput = 2, kExitStopped = 3;
 

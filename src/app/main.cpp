@@ -41,11 +41,19 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--seconds", bench.seconds, "measuring time per case")->check(CLI::PositiveNumber);
   bench_cmd->add_flag("--quick", bench.quick, "small cases (for tests)");
 
+  AnalyzeOptions analyze;
+  auto* analyze_cmd = cli.add_subcommand("analyze", "recompute the measurements from a run's trajectory.gsd "
+                                                    "(analysis.h5, analysis.csv, per-stage table)");
+  analyze_cmd->add_option("dir", analyze.dir, "run directory")->required();
+  analyze_cmd->add_option("--every", analyze.every, "analyse every N-th trajectory frame (default 1)")
+      ->check(CLI::PositiveNumber);
+
   CLI11_PARSE(cli, argc, argv);
   try {
     if (*resume_cmd) return resume_command(resume_dir, resume_quiet);
     if (*check_cmd) return check_command(check_file, check_overrides);
     if (*bench_cmd) return bench_command(bench);
+    if (*analyze_cmd) return analyze_command(analyze);
     if (*run_cmd) return run_command(run);  // without a file: the built-in demo
     fmt::print("{}", cli.help());
     return kExitOk;

@@ -199,7 +199,8 @@ int run_command(const RunOptions& o) {
     throw io::ConfigError(fmt::format("{} already holds a run: continue it with `oscillon resume {}`, "
                                       "or pass --force to start over", dir, dir), "");
   fs::create_directories(dir);
-  for (const char* f : {"checkpoint.bin", "results.h5", "results.h5.ckpt", "trajectory.gsd", "log.txt"})
+  for (const char* f : {"checkpoint.bin", "results.h5", "results.h5.ckpt", "trajectory.gsd", "log.txt",
+                        "analysis.h5", "analysis.csv", "summary.csv", "status.json"})
     fs::remove(dir + "/" + f);
   const std::string toml = io::to_toml(config);
   io::atomic_write_file(d.config_toml(), toml);

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 
 #include "analysis/fields.hpp"
 #include "analysis/fourier.hpp"
 #include "analysis/kinetic.hpp"
 #include "analysis/pattern.hpp"
+#include "output/strobe_measure.hpp"
 
 namespace osc::output {
 
@@ -59,6 +61,15 @@ SeriesRecorder::SeriesRecorder(ResultsFile& file, std::int32_t n_phase, bool fre
   }
   by_phase_ = open_series(file_.h5(), "timeseries/collisions_by_phase",
                           {static_cast<hsize_t>(n_phase_)}, "1", fresh);
+  // Added after the first runs: a run resumed from an older results.h5 creates it and pads the
+  // cycles already run with NaN rows, so that row k is cycle k + 1 as in every other series.
+  const char* plate_name = "timeseries/plate_collisions_by_phase";
+  const bool plate_new = fresh || !file_.h5().exists(plate_name);
+  plate_by_phase_ = open_series(file_.h5(), plate_name, {static_cast<hsize_t>(n_phase_)}, "1", plate_new);
+  if (plate_new && !fresh) {
+    const std::vector<double> nan_row(n_phase_, std::numeric_limits<double>::quiet_NaN());
+    while (plate_by_phase_->size() < by_phase_->size()) plate_by_phase_->append(nan_row);
+  }
   if (fresh) {
     file_.h5().set_attr("timeseries", "description",
                         "one row per drive cycle, written at the cycle's end (phase 0). "
@@ -66,9 +77,11 @@ SeriesRecorder::SeriesRecorder(ResultsFile& file, std::int32_t n_phase, bool fre
                         "collisions_per_grain = (2 pair + plate + wall) / N, the collisions "
                         "a grain takes part in per cycle; rot_trans_ratio = <E_rot>/<E_trans> "
                         "over field_phases samples of the cycle; collisions_by_phase[k] counts "
-                        "all collisions with drive phase in [k, k+1)/field_phases of a cycle.");
+                        "all collisions with drive phase in [k, k+1)/field_phases of a cycle, "
+                        "plate_collisions_by_phase[k] the grain-plate collisions among them.");
   }
   phase_counts_.assign(n_phase_ + 1, 0.0);
+  plate_counts_.assign(n_phase_ + 1, 0.0);
 }
 
 void SeriesRecorder::on_sample(const sim::Engine& e, const sim::Context&, const sim::Sample& s) {
@@ -79,6 +92,7 @@ void SeriesRecorder::on_sample(const sim::Engine& e, const sim::Context&, const 
     samples_ = 0;
   }
   phase_counts_[s.index] = static_cast<double>(e.counters().collisions());
+  plate_counts_[s.index] = static_cast<double>(e.counters().plate);
   const auto k = analysis::kinetic_energies(e.snapshot());
   sum_trans_ += k.translational;
   sum_rot_ += k.rotational;
@@ -105,6 +119,9 @@ void SeriesRecorder::on_cycle_end(const sim::Engine& e, const sim::Context& ctx)
   std::vector<double> bins(n_phase_);
   for (int k = 0; k < n_phase_; ++k) bins[k] = phase_counts_[k + 1] - phase_counts_[k];
   by_phase_->append(bins);
+  plate_counts_[n_phase_] = static_cast<double>(c.plate);
+  for (int k = 0; k < n_phase_; ++k) bins[k] = plate_counts_[k + 1] - plate_counts_[k];
+  plate_by_phase_->append(bins);
   have_start_ = false;
 }
 
@@ -112,32 +129,32 @@ std::string SeriesRecorder::save_state() const {
   std::vector<std::uint64_t> n;
   for (const auto& s : series_) n.push_back(s.size());
   n.push_back(by_phase_->size());
+  n.push_back(plate_by_phase_->size());  // appended last: older states lack it
   return save_counts(n);
 }
 
 void SeriesRecorder::restore_state(std::string_view state) {
   truncate_to(series_, state);
   const auto n = load_counts(state);
-  if (n.size() == series_.size() + 1 && by_phase_->size() > n.back()) by_phase_->truncate(n.back());
+  // State: the rows of each series, of collisions_by_phase and of plate_collisions_by_phase.
+  // An older state without the last count: plate_collisions_by_phase follows collisions_by_phase.
+  if (n.size() < series_.size() + 1) return;
+  const std::uint64_t rows = n[series_.size()];
+  const std::uint64_t plate_rows = n.size() > series_.size() + 1 ? n[series_.size() + 1] : rows;
+  if (by_phase_->size() > rows) by_phase_->truncate(rows);
+  if (plate_by_phase_->size() > plate_rows) plate_by_phase_->truncate(plate_rows);
 }
 
 // --- StrobeRecorder ---------------------------------------------------------------------------
 
-namespace {
-analysis::Grid2D envelope_grid(const OutputSpec& out, double Lx, double Ly) {
-  if (out.envelope_grid > 0) return analysis::make_grid(Lx, Ly, out.envelope_grid);
-  return Ly <= 20.0 ? analysis::make_grid(Lx, Ly, 1.0, Ly) : analysis::make_grid(Lx, Ly, 2.0);
-}
-}  // namespace
-
 StrobeRecorder::StrobeRecorder(ResultsFile& file, const OutputSpec& out, double Lx, double Ly, bool fresh)
     : file_(file), every_(out.strobe_every), phase_(out.strobe_phase), grid_(out.grid),
       dz_(out.envelope_dz) {
-  const auto cd = analysis::make_grid(Lx, Ly, grid_);
-  const auto env = envelope_grid(out, Lx, Ly);
+  grids_ = strobe_grids(out, Lx, Ly);
+  const auto& cd = grids_.column;
+  const auto& env = grids_.envelope;
   nx_ = cd.nx;
   ny_ = cd.ny;
-  env_grid_ = env;
   const std::pair<const char*, const char*> columns[] = {
       {"time", "sqrt(sigma/g)"}, {"cycle", "1"}, {"stage", "1"},
       {"amplitude", "sigma"}, {"wavelength", "sigma"}, {"kx", "1/sigma"}, {"ky", "1/sigma"},
@@ -170,22 +187,8 @@ StrobeRecorder::StrobeRecorder(ResultsFile& file, const OutputSpec& out, double 
 
 void StrobeRecorder::on_sample(const sim::Engine& e, const sim::Context& ctx, const sim::Sample&) {
   const Snapshot s = e.snapshot();
-  const auto cd = analysis::column_density(s, analysis::make_grid(s.Lx, s.Ly, grid_));
-  const auto profile = analysis::y_average(cd);
-  const auto env = analysis::envelope_height(s, env_grid_, dz_);
-  const auto mode = analysis::dominant_mode(env);
-  auto pat = analysis::classify_pattern(cd);
-  if (pat.type == analysis::PatternType::Disordered) {
-    // Counting noise alone makes a flat layer look disordered: call it flat when the column
-    // density varies no more than Poisson counts would (variance <= 2 x mean).
-    double sum = 0, sum2 = 0;
-    for (double c : cd.data) { sum += c; sum2 += c * c; }
-    const double n = static_cast<double>(cd.data.size()), mean = sum / n;
-    if (sum2 / n - mean * mean <= 2.0 * mean) {
-      pat.type = analysis::PatternType::Flat;
-      pat.label = analysis::to_string(pat.type);
-    }
-  }
+  const StrobeMeasures m = measure_strobe(s, grids_);  // shared with `oscillon analyze`
+  const auto& [cd, profile, env, mode, pat] = m;
   const double row[] = {s.time, static_cast<double>(ctx.position.cycle),
                         static_cast<double>(ctx.position.stage), mode.amplitude, mode.wavelength,
                         mode.kx, mode.ky, static_cast<double>(static_cast<int>(pat.type)),

@@ -11,13 +11,15 @@
 #include "io/gsd.hpp"
 #include "io/h5.hpp"
 #include "output/results_file.hpp"
+#include "output/strobe_measure.hpp"
 #include "sim/observer.hpp"
 
 namespace osc::output {
 
 // Per-cycle time series (/timeseries): time, energies at the cycle boundary, collisions in the
 // cycle (a grain-grain collision counted once per pair), energy injected and dissipated, the
-// cycle average of E_rot / E_trans, and collisions resolved in drive phase.
+// cycle average of E_rot / E_trans, and collisions (all, and grain-plate ones) resolved in
+// drive phase.
 class SeriesRecorder : public sim::Observer {
  public:
   SeriesRecorder(ResultsFile& file, std::int32_t n_phase, bool fresh);
@@ -34,8 +36,9 @@ class SeriesRecorder : public sim::Observer {
   std::vector<std::string> names_;
   std::vector<io::H5Series> series_;
   std::optional<io::H5Series> by_phase_;
-  // Within the current cycle.
-  std::vector<double> phase_counts_;
+  std::optional<io::H5Series> plate_by_phase_;
+  // Within the current cycle: counters at each sample (and at the cycle's end).
+  std::vector<double> phase_counts_, plate_counts_;
   double sum_trans_ = 0, sum_rot_ = 0;
   int samples_ = 0;
   sim::Counters at_cycle_start_;
@@ -59,7 +62,7 @@ class StrobeRecorder : public sim::Observer {
   std::int64_t every_;
   double phase_, grid_, dz_;
   std::int32_t nx_ = 0, ny_ = 0;
-  analysis::Grid2D env_grid_;
+  StrobeGrids grids_;
   std::vector<std::string> names_;
   std::vector<io::H5Series> scalars_;
   std::vector<io::H5Series> fields_;  // column_density, envelope, profile

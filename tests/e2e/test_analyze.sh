@@ -1,0 +1,178 @@
+#!/usr/bin/env bash
+# End-to-end test of `oscillon analyze DIR` and of the collision counts in /timeseries.
+#   bash tests/e2e/test_analyze.sh <oscillon binary> <source dir>
+# A small two-stage run (400 grains in 20 x 10, 6 + 6 cycles, gsd_every = strobe_every = 2),
+# then `oscillon analyze`: exit 0, analysis.h5 and analysis.csv exist; with /usr/bin/python3:
+# one analysis frame per GSD frame; the recomputed column density equals results.h5
+# strobe/column_density frame by frame (up to a tiny fraction of cells: float32 positions can
+# move a grain across a cell edge); per-cycle collisions (pair + plate + wall) equal the row sums
+# of timeseries/collisions_by_phase, their totals equal the engine's final counters in log.txt,
+# and the rows of timeseries/plate_collisions_by_phase sum to plate_collisions. `--every 2`
+# halves the frames; a directory that is not a run, and a run without trajectory, exit 2.
+# Takes a few seconds.
+set -u
+OSC=${1:?usage: test_analyze.sh <oscillon binary> <source dir>}
+SRC=${2:?usage: test_analyze.sh <oscillon binary> <source dir>}
+PY=/usr/bin/python3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+export PYTHONDONTWRITEBYTECODE=1
+failures=0
+pass() { echo "PASS: $1"; }
+fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
+die() { echo "FAIL: $1"; echo "test_analyze: aborted"; exit 1; }
+
+[ -x "$OSC" ] || die "oscillon binary '$OSC' is missing or not executable"
+[ -x "$PY" ] || die "$PY not found (the checks need Debian's python3 with numpy, h5py, gsd)"
+"$PY" -c 'import numpy, h5py, gsd.hoomd' 2>/dev/null || die "$PY lacks numpy, h5py or gsd"
+
+cat > "$work/small.toml" <<'TOML'
+[system]
+N = 400
+Lx = 20
+Ly = 10
+seed = 3
+[output]
+strobe_every = 2
+gsd_every = 2
+[[stage]]
+name = "frictional"
+cycles = 6
+[[stage]]
+name = "smooth-3.4"
+cycles = 6
+[stage.drive]
+Gamma = 3.4
+[stage.grains]
+mu = 0
+beta0 = -1
+TOML
+
+run="$work/run"
+out=$("$OSC" run "$work/small.toml" -o "$run" -q 2>&1); rc=$?
+[ $rc -eq 0 ] || die "oscillon run failed (rc=$rc): $out"
+pass "small run finished"
+
+out=$("$OSC" analyze "$run" 2>&1); rc=$?
+echo "$out"
+[ $rc -eq 0 ] || die "oscillon analyze failed (rc=$rc)"
+pass "analyze exits 0"
+for f in analysis.h5 analysis.csv; do
+  if [ -s "$run/$f" ]; then pass "$f written"; else fail "$f missing or empty"; fi
+done
+[ ! -e "$run/analysis.h5.tmp" ] || fail "analysis.h5.tmp left behind"
+for s in frictional smooth-3.4 "column_density:" "impact_ft"; do
+  grep -qF -- "$s" <<<"$out" || fail "analyze output lacks '$s'"
+done
+
+check=$("$PY" - "$run" <<'PY' 2>&1
+import sys, re, csv, math
+import numpy as np, h5py, gsd.hoomd
+run = sys.argv[1]
+bad = []
+def check(cond, what):
+    print(("ok: " if cond else "BAD: ") + what)
+    if not cond:
+        bad.append(what)
+
+traj = gsd.hoomd.open(run + "/trajectory.gsd", "rb")
+n_gsd = len(traj)
+gsd_cycles = [int(fr.configuration.step) for fr in traj]
+with h5py.File(run + "/analysis.h5", "r") as a, h5py.File(run + "/results.h5", "r") as r:
+    A = {k: a["frames/" + k][()] for k in a["frames"]}
+    check(A["cycle"].shape[0] == n_gsd, f"analysis frames {A['cycle'].shape[0]} == GSD frames {n_gsd}")
+    check(list(A["cycle"].astype(int)) == gsd_cycles, "analysis cycles are the GSD frames' cycles")
+    check(A["column_density"].shape[0] == n_gsd and A["envelope"].shape[0] == n_gsd
+          and A["profile"].shape[0] == n_gsd, "field datasets have one row per frame")
+    for k in ("time", "amplitude", "wavelength", "pattern", "psi2", "psi4", "psi6",
+              "E_trans", "E_rot", "ratio"):
+        check(k in A and A[k].shape == (n_gsd,), f"frames/{k} has one row per frame")
+    check(set(a["stages"].keys()) >= {"amplitude_mean", "amplitude_std", "impact_ft",
+                                      "rot_trans_ratio"}, "stages/ group written")
+
+    # Column density against the live recorder, at the same cycles.
+    S = r["strobe"]
+    s_cyc = list(S["cycle"][()].astype(int))
+    s_cd = S["column_density"][()]
+    matched = cells = differ = 0
+    for i, c in enumerate(A["cycle"].astype(int)):
+        if c not in s_cyc:
+            continue
+        j = s_cyc.index(c)
+        mine, theirs = A["column_density"][i], s_cd[j]
+        check(mine.shape == theirs.shape, f"frame {i}: column_density shape {mine.shape}")
+        matched += 1
+        cells += mine.size
+        differ += int(np.count_nonzero(mine != theirs))
+        check(abs(mine.sum() - theirs.sum()) < 1e-9, f"frame {i}: same number of grains counted")
+    check(matched == n_gsd, f"every GSD frame has a /strobe row at its cycle ({matched} of {n_gsd})")
+    check(differ <= max(4, 0.01 * cells), f"column density: {differ} of {cells} cells differ")
+    same = np.array([a_ == S["amplitude"][s_cyc.index(c)] for a_, c in zip(A["amplitude"], A["cycle"].astype(int))])
+    print(f"info: amplitude identical in {same.sum()} of {len(same)} frames")
+
+    # Collision counts in /timeseries.
+    T = r["timeseries"]
+    pair, plate, wall = T["pair_collisions"][()], T["plate_collisions"][()], T["wall_collisions"][()]
+    byp, pbyp = T["collisions_by_phase"][()], T["plate_collisions_by_phase"][()]
+    n_cyc = pair.shape[0]
+    check(n_cyc == 12, f"{n_cyc} timeseries rows (12 cycles)")
+    check(byp.shape == pbyp.shape == (n_cyc, byp.shape[1]), f"by-phase shapes {byp.shape} {pbyp.shape}")
+    check(np.array_equal(pair + plate + wall, byp.sum(axis=1)),
+          "pair + plate + wall == row sums of collisions_by_phase, every cycle")
+    check(np.array_equal(plate, pbyp.sum(axis=1)), "plate == row sums of plate_collisions_by_phase")
+    check(bool(np.all(pbyp <= byp)) and bool(np.all(pbyp >= 0)), "0 <= plate bins <= all-collision bins")
+    last = open(run + "/log.txt").read().strip().splitlines()[-1]
+    m = re.search(r"finished (\d+) cycles: (\d+) grain-grain, (\d+) grain-plate, (\d+) grain-wall", last)
+    check(m is not None, f"last log line: {last!r}")
+    if m:
+        C, P, Q, W = map(int, m.groups())
+        check(C == n_cyc, f"log cycles {C} == rows {n_cyc}")
+        check((int(pair.sum()), int(plate.sum()), int(wall.sum())) == (P, Q, W),
+              f"totals {int(pair.sum())}, {int(plate.sum())}, {int(wall.sum())} == log {P}, {Q}, {W}")
+
+rows = list(csv.DictReader(open(run + "/analysis.csv")))
+check([r["name"] for r in rows] == ["frictional", "smooth-3.4"], "analysis.csv: one row per stage")
+for r in rows:
+    ft = float(r["impact_ft"])
+    check(math.isnan(ft) or 0 <= ft < 1, f"stage {r['name']}: impact_ft {ft} in [0, 1)")
+    check(int(r["frames"]) == 3 and int(r["amplitude_frames"]) == 3, f"stage {r['name']}: 3 frames")
+    check(float(r["amplitude_mean"]) >= 0 and float(r["amplitude_std"]) >= 0, "amplitude mean, std")
+    n = sum(int(r["n_" + p]) for p in ("flat", "stripes", "squares", "hexagons", "disordered"))
+    check(n == 3, f"stage {r['name']}: pattern labels of 3 frames")
+print("BAD" if bad else "ALL-OK")
+PY
+)
+echo "$check"
+if grep -qx "ALL-OK" <<<"$check"; then pass "analysis.h5 / results.h5 checks"; else fail "analysis.h5 / results.h5 checks"; fi
+
+# --every 2: every second GSD frame.
+out=$("$OSC" analyze "$run" --every 2 2>&1); rc=$?
+if [ $rc -eq 0 ] && "$PY" -c '
+import sys, h5py
+with h5py.File(sys.argv[1], "r") as f:
+    c = f["frames/gsd_frame"][()]
+sys.exit(0 if list(c) == [0, 2, 4] else 1)' "$run/analysis.h5"; then
+  pass "--every 2 analyses frames 0, 2, 4"
+else
+  fail "--every 2 (rc=$rc): $out"
+fi
+
+# Refusals: exit 2 with a message.
+mkdir -p "$work/empty"
+out=$("$OSC" analyze "$work/empty" 2>&1); rc=$?
+if [ $rc -eq 2 ] && grep -q "not a run directory" <<<"$out"; then pass "non-run directory: exit 2 ($out)"
+else fail "non-run directory: rc=$rc, '$out'"; fi
+out=$("$OSC" analyze "$work/does-not-exist" 2>&1); rc=$?
+if [ $rc -eq 2 ]; then pass "missing directory: exit 2"; else fail "missing directory: rc=$rc, '$out'"; fi
+out=$("$OSC" run "$work/small.toml" --set output.gsd_every=0 --set stage.1.cycles=1 \
+        --set stage.2.cycles=1 -o "$work/nogsd" -q 2>&1) || die "run without trajectory failed: $out"
+out=$("$OSC" analyze "$work/nogsd" 2>&1); rc=$?
+if [ $rc -eq 2 ] && grep -q "gsd_every = 0" <<<"$out"; then pass "run without trajectory: exit 2 ($out)"
+else fail "run without trajectory: rc=$rc, '$out'"; fi
+[ ! -e "$work/nogsd/analysis.h5" ] || fail "a refused analyze wrote analysis.h5"
+
+if [ $failures -ne 0 ]; then
+  echo "test_analyze: $failures failure(s)"
+  exit 1
+fi
+echo "test_analyze: all passed"
