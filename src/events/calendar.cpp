@@ -7,35 +7,32 @@ namespace osc::events {
 void Calendar::reset(std::int32_t n) {
   heap_.resize(n);
   pos_.resize(n);
-  key_.assign(n, std::numeric_limits<double>::infinity());
-  for (std::int32_t i = 0; i < n; ++i) place(i, i);
+  for (std::int32_t i = 0; i < n; ++i) place(i, {std::numeric_limits<double>::infinity(), i});
 }
 
 void Calendar::sift_up(std::int32_t k) {
-  const std::int32_t i = heap_[k];
-  const double t = key_[i];
+  const Slot s = heap_[k];
   while (k > 0) {
     const std::int32_t parent = (k - 1) >> 1;
-    if (!(t < key_[heap_[parent]])) break;
+    if (!(s.time < heap_[parent].time)) break;
     place(k, heap_[parent]);
     k = parent;
   }
-  place(k, i);
+  place(k, s);
 }
 
 void Calendar::sift_down(std::int32_t k) {
   const std::int32_t n = size();
-  const std::int32_t i = heap_[k];
-  const double t = key_[i];
+  const Slot s = heap_[k];
   while (true) {
     std::int32_t child = 2 * k + 1;
     if (child >= n) break;
-    if (child + 1 < n && key_[heap_[child + 1]] < key_[heap_[child]]) ++child;
-    if (!(key_[heap_[child]] < t)) break;
+    if (child + 1 < n && heap_[child + 1].time < heap_[child].time) ++child;
+    if (!(heap_[child].time < s.time)) break;
     place(k, heap_[child]);
     k = child;
   }
-  place(k, i);
+  place(k, s);
 }
 
 }  // namespace osc::events
