@@ -156,7 +156,7 @@ int bench_command(const BenchOptions& o) {
       {"elastic-10k", [&] { return elastic("elastic-10k", 10000 / q, 0.45, s); }},
       {"elastic-100k", [&] { return elastic("elastic-100k", 100000 / q, 0.45, s); }},
       {"layer-quasi2d", [&] { return layer("layer-quasi2d", 8900 / q, 200.0 / q, 10.0, 3.0, 0.3, o.quick ? 2 : 10, s); }},
-      {"layer-3d", [&] { return layer("layer-3d", 65500 / (q * q), 100.0 / q, 100.0 / q, 3.0, 0.27, o.quick ? 2 : 3, s); }},
+      {"layer-3d", [&] { return layer("layer-3d", 65500 / (q * q), 100.0 / q, 100.0 / q, 3.0, 0.27, 2, s); }},
   };
   for (const auto& name : o.cases) {
     bool known = false;
