@@ -39,14 +39,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kPatternKinds = 5;  // analysis::PatternType
 constexpr std::size_t kFig1Frames = 10;  // Fig. 1: amplitude averaged over ten strobed frames
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // The scalar columns of frames/ in analysis.h5, in order (units as in docs/outputs.md).
 const std::pair<const char*, const char*> kFrameColumns[] = {
     {"time", "sqrt(sigma/g)"}, {"cycle", "1"}, {"stage", "1"}, {"gsd_frame", "1"},
@@ -135,7 +127,7 @@ int analyze_command(const AnalyzeOptions& o) {
   if (!fs::exists(d.config_toml()))
     return refuse(o.dir + " is not a run directory (no config.toml)");
   if (o.every < 1) return refuse("--every must be >= 1");
-  const RunConfig cfg = io::parse_run_file(read_text(d.config_toml()), {}, d.config_toml());
+  const RunConfig cfg = io::parse_run_file(io::read_file(d.config_toml()), {}, d.config_toml());
   if (cfg.output.gsd_every <= 0)
     return refuse(o.dir + " has no trajectory: the run was made with output.gsd_every = 0");
   if (!fs::exists(d.trajectory()))

@@ -48,14 +48,6 @@ void install_signal_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // A log that goes to log.txt and, unless quiet, to stderr.
 class Log {
  public:
@@ -227,7 +219,7 @@ int run_command(const RunOptions& o) {
 int resume_command(const std::string& dir, bool quiet) {
   const output::RunDirectory d{dir};
   if (!fs::exists(d.config_toml())) throw std::runtime_error(dir + " is not a run directory (no config.toml)");
-  const std::string toml = read_text(d.config_toml());
+  const std::string toml = io::read_file(d.config_toml());
   const RunConfig config = io::parse_run_file(toml, {}, d.config_toml());
   if (!fs::exists(d.checkpoint()))
     throw std::runtime_error(fmt::format("{} has no checkpoint yet: start it again with oscillon run --force", dir));

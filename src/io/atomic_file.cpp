@@ -7,6 +7,8 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace osc::io {
@@ -62,6 +64,14 @@ void atomic_write_file(const std::string& path, const std::string& bytes) {
   ::close(dfd);
   // Some file systems refuse fsync on directories (EINVAL); the data itself is already durable.
   if (err != 0 && err != EINVAL) fail("cannot fsync directory of", path, err);
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 }  // namespace osc::io

@@ -14,4 +14,7 @@ namespace osc::io {
 
 void atomic_write_file(const std::string& path, const std::string& bytes);
 
+// The whole content of a file (binary-safe); throws std::runtime_error naming the path.
+std::string read_file(const std::string& path);
+
 }  // namespace osc::io

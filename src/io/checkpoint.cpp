@@ -1,8 +1,7 @@
 #include "io/checkpoint.hpp"
 
 #include <cstring>
-#include <fstream>
-#include <sstream>
+#include <filesystem>
 #include <stdexcept>
 
 #include "io/atomic_file.hpp"
@@ -126,11 +125,8 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
 }
 
 Checkpoint read_checkpoint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open checkpoint " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string bytes = ss.str();
+  if (!std::filesystem::exists(path)) throw std::runtime_error("cannot open checkpoint " + path);
+  const std::string bytes = read_file(path);
   if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
     throw std::runtime_error(path + " is not an oscillon checkpoint");
   Reader r(bytes.substr(sizeof(kMagic)), path);

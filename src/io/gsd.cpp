@@ -2,6 +2,7 @@
 // convention. Implemented from the GSD file layer specification (header, index and namelist
 // blocks) and the hoomd schema documentation; no GSD library code is used.
 #include "io/gsd.hpp"
+#include "io/gsd_format.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -23,7 +24,8 @@ static_assert(std::endian::native == std::endian::little,
 
 namespace {
 
-constexpr std::uint64_t kMagic = 0x65DF65DF65DF65DFULL;
+using namespace gsd_format;
+
 constexpr std::uint32_t make_version(std::uint32_t major, std::uint32_t minor) {
   return (major << 16) | minor;
 }
@@ -32,27 +34,8 @@ constexpr std::uint32_t kSchemaVersion = make_version(1, 4);  // hoomd schema 1.
 constexpr const char* kApplication = "oscillon";
 constexpr const char* kSchema = "hoomd";
 
-constexpr std::uint64_t kHeaderSize = 256;
-constexpr std::uint64_t kEntrySize = 32;
-constexpr std::uint64_t kNameSegment = 64;     // namelist blocks are whole 64-byte segments
 constexpr std::uint64_t kNameSlack = 512;      // spare namelist bytes for names added later
 
-// GSD element types (file layer specification).
-enum GsdType : std::uint8_t {
-  kUint8 = 1, kUint16 = 2, kUint32 = 3, kUint64 = 4,
-  kInt8 = 5, kInt16 = 6, kInt32 = 7, kInt64 = 8,
-  kFloat = 9, kDouble = 10, kCharacter = 11,
-};
-
-std::uint64_t sizeof_type(std::uint8_t t) {
-  switch (t) {
-    case kUint8: case kInt8: case kCharacter: return 1;
-    case kUint16: case kInt16: return 2;
-    case kUint32: case kInt32: case kFloat: return 4;
-    case kUint64: case kInt64: case kDouble: return 8;
-    default: return 0;
-  }
-}
 
 // The chunks every frame writes, in namelist (= id) order for new files.
 constexpr const char* kFrameNames[] = {

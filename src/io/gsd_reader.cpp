@@ -2,6 +2,7 @@
 // and gsd.hpp for the format and the coordinate convention. Implemented from the GSD file layer
 // specification (v1.0 and v2.0 header, index and namelist blocks); no GSD library code is used.
 #include "io/gsd_reader.hpp"
+#include "io/gsd_format.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -23,27 +24,10 @@ static_assert(std::endian::native == std::endian::little,
 
 namespace {
 
-constexpr std::uint64_t kMagic = 0x65DF65DF65DF65DFULL;
-constexpr std::uint64_t kHeaderSize = 256;
-constexpr std::uint64_t kEntrySize = 32;
-constexpr std::uint64_t kNameSize = 64;  // v1 name entries; v2 namelist segments
+using namespace gsd_format;
 
-// GSD element types (file layer specification).
-enum GsdType : std::uint8_t {
-  kUint8 = 1, kUint16 = 2, kUint32 = 3, kUint64 = 4,
-  kInt8 = 5, kInt16 = 6, kInt32 = 7, kInt64 = 8,
-  kFloat = 9, kDouble = 10, kCharacter = 11,
-};
+constexpr std::uint64_t kNameSize = gsd_format::kNameSegment;  // v1 name entries
 
-std::uint64_t sizeof_type(std::uint8_t t) {
-  switch (t) {
-    case kUint8: case kInt8: case kCharacter: return 1;
-    case kUint16: case kInt16: return 2;
-    case kUint32: case kInt32: case kFloat: return 4;
-    case kUint64: case kInt64: case kDouble: return 8;
-    default: return 0;
-  }
-}
 
 template <class T>
 T get(const unsigned char* p) {

@@ -1,8 +1,6 @@
 #include "output/results_file.hpp"
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "io/atomic_file.hpp"
 
@@ -24,10 +22,7 @@ ResultsFile::ResultsFile(std::string path, bool fresh)
 
 void ResultsFile::snapshot() {
   file_.flush();
-  std::ifstream in(path_, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  io::atomic_write_file(path_ + ".ckpt", ss.str());
+  io::atomic_write_file(path_ + ".ckpt", io::read_file(path_));
 }
 
 }  // namespace osc::output

@@ -23,6 +23,8 @@
 #include "core/snapshot.hpp"
 #include "io/gsd.hpp"
 
+#include "unit/test_support.hpp"
+
 namespace fs = std::filesystem;
 using osc::Snapshot;
 using osc::Vec3;
@@ -58,68 +60,29 @@ Snapshot make_snapshot(int k, int n = 5) {
 
 // --- scratch directory ---------------------------------------------------------------------------
 
-class GsdTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("oscillon_test_io_gsd_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+class GsdTest : public osc::test::ScratchDirTest {};
 
 // --- python3-gsd -------------------------------------------------------------------------------
 
 bool python_has_gsd() {
-  static const bool ok =
-      std::system("/usr/bin/python3 -c 'import gsd.hoomd, gsd.pygsd, numpy' >/dev/null 2>&1") == 0;
+  static const bool ok = osc::test::python_can_import("gsd.hoomd, gsd.pygsd, numpy");
   return ok;
 }
 
-struct PyResult {
-  int rc = -1;
-  std::string out;
-};
-
 // Runs `body` (Python; `path` is the GSD file, `np`, `gsd` are imported, `read(path)` opens it
 // with gsd.hoomd in mode 'rb' and `read_py(path)` with the pure-Python pygsd reader).
-PyResult run_python(const fs::path& dir, const std::string& gsd_path, const std::string& body) {
-  const std::string script = (dir / "check.py").string();
-  {
-    std::ofstream py(script);
-    py << "import sys\n"
-          "import numpy as np\n"
-          "import gsd, gsd.hoomd, gsd.pygsd\n"
-          "path = sys.argv[1]\n"
-          "def read(p):\n"
-          "    return gsd.hoomd.open(p, 'rb')\n"
-          "def read_py(p):\n"
-          "    return gsd.hoomd.HOOMDTrajectory(gsd.pygsd.GSDFile(open(p, 'rb')))\n"
-       << body << "\nprint('PYTHON-OK')\n";
-  }
-  PyResult r;
-  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + gsd_path + "' 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) r.out += buf;
-  const int status = ::pclose(p);
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+osc::test::PyResult run_python(const fs::path& dir, const std::string& gsd_path, const std::string& body) {
+  return osc::test::run_python(dir,
+                               "import sys\n"
+                               "import numpy as np\n"
+                               "import gsd, gsd.hoomd, gsd.pygsd\n"
+                               "path = sys.argv[1]\n"
+                               "def read(p):\n"
+                               "    return gsd.hoomd.open(p, 'rb')\n"
+                               "def read_py(p):\n"
+                               "    return gsd.hoomd.HOOMDTrajectory(gsd.pygsd.GSDFile(open(p, 'rb')))\n",
+                               gsd_path, body);
 }
-
-#define EXPECT_PYTHON_OK(res)                                        \
-  do {                                                               \
-    const PyResult& r_ = (res);                                      \
-    EXPECT_EQ(r_.rc, 0) << r_.out;                                   \
-    EXPECT_NE(r_.out.find("PYTHON-OK"), std::string::npos) << r_.out; \
-  } while (0)
 
 std::string py_list(const std::vector<double>& v) {
   std::ostringstream o;

@@ -16,6 +16,8 @@
 #include "io/gsd.hpp"
 #include "io/gsd_reader.hpp"
 
+#include "unit/test_support.hpp"
+
 namespace fs = std::filesystem;
 using osc::Snapshot;
 using osc::Vec3;
@@ -54,21 +56,7 @@ Snapshot make_snapshot(int k, int n = 40, double Lx = 20.0, double Ly = 10.0, do
   return s;
 }
 
-class GsdReaderTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("oscillon_test_io_gsd_reader_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+class GsdReaderTest : public osc::test::ScratchDirTest {};
 
 // Float precision of a value stored as float(v - shift) and shifted back: half an ulp.
 double float_tol(double v, double shift) { return std::abs(v - shift) * 0x1p-24 + 1e-12; }

@@ -16,51 +16,24 @@
 
 #include "io/h5.hpp"
 
+#include "unit/test_support.hpp"
+
 namespace fs = std::filesystem;
 using osc::io::H5File;
 using osc::io::H5Series;
 
 namespace {
 
-class H5Test : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("oscillon_test_io_h5_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+class H5Test : public osc::test::ScratchDirTest {};
 
 bool python_has_h5py() {
-  static const bool ok =
-      std::system("/usr/bin/python3 -c 'import h5py, numpy' >/dev/null 2>&1") == 0;
+  static const bool ok = osc::test::python_can_import("h5py, numpy");
   return ok;
 }
 
-struct PyResult {
-  int rc = -1;
-  std::string out;
-};
-
-PyResult run_python(const fs::path& dir, const std::string& h5_path, const std::string& body) {
-  const std::string script = (dir / "check.py").string();
-  std::ofstream(script) << "import sys\nimport numpy as np\nimport h5py\npath = sys.argv[1]\n"
-                        << body << "\nprint('PYTHON-OK')\n";
-  PyResult r;
-  FILE* p = ::popen(("/usr/bin/python3 '" + script + "' '" + h5_path + "' 2>&1").c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) r.out += buf;
-  const int status = ::pclose(p);
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+osc::test::PyResult run_python(const fs::path& dir, const std::string& h5_path, const std::string& body) {
+  return osc::test::run_python(dir, "import sys\nimport numpy as np\nimport h5py\npath = sys.argv[1]\n",
+                               h5_path, body);
 }
 
 // Plain C API helpers (the reference reader).
@@ -188,7 +161,7 @@ TEST_F(H5Test, SeriesAppendReopenTruncateRoundTrip) {
 
   // Reference 2: h5py.
   if (!python_has_h5py()) GTEST_SKIP() << "/usr/bin/python3 cannot import h5py";
-  const PyResult r = run_python(dir_, path, R"PY(
+  const osc::test::PyResult r = run_python(dir_, path, R"PY(
 f = h5py.File(path, 'r')
 z = f['series/plate_z']
 assert z.shape == (13,) and z.maxshape == (None,), (z.shape, z.maxshape)

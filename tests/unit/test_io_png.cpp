@@ -18,27 +18,15 @@
 #include "io/atomic_file.hpp"
 #include "io/png.hpp"
 
+#include "unit/test_support.hpp"
+
 namespace fs = std::filesystem;
 using osc::io::write_png_gray;
 using osc::io::write_png_rgb;
 
 namespace {
 
-class PngTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("oscillon_test_io_png_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+class PngTest : public osc::test::ScratchDirTest {};
 
 struct Decoded {
   unsigned width = 0, height = 0;
