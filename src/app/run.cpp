@@ -142,9 +142,10 @@ struct Session {
     sim::Simulation::Outcome outcome;
     try {
       outcome = sim.run([] { return g_stop_signal.load() != 0; });
-    } catch (const sim::SimulationError& e) {
+    } catch (const std::exception& e) {  // the dynamics could not go on (or an I/O error)
       write_status(dir, "failed", sim.position());
-      log(fmt::format("error: {}", e.what()));
+      log(fmt::format("error at cycle {}: {} (the last checkpoint is still valid)", sim.position().cycle,
+                      e.what()));
       return kExitError;
     }
     const auto& c = engine.counters();
