@@ -153,6 +153,23 @@ assert np.all(diss[3:] > 1e-3), diss
 assert np.all(A[:3] == A[0]) and np.all(A[3:] == A[3]) and abs(A[3] / A[0] - 2.5 / 3.0) < 1e-12, A
 PYEOF
 
+# --- a run may start from another run's saved state ----------------------------------------------
+"$OSC" run "$work/base.toml" -o "$work/from" -q --set "system.initial_state=\"$work/ref\"" --set stage.1.cycles=2 --set stage.2.cycles=2
+$PY - "$work/ref/checkpoint.bin" "$work/from/trajectory.gsd" <<'PYEOF' && pass "a run starts from another run's checkpoint" || fail "initial_state"
+import struct, sys, numpy as np, gsd.hoomd
+b = open(sys.argv[1], "rb").read()
+assert b[:8] == b"OSCCKPT1"
+at = 8
+(n,) = struct.unpack_from("<Q", b, at); at += 8 + n            # config text
+at += 4 + 8 + 8 + 5 * 8 + 6 * 8 + 3 * 8                        # position, drive, counters
+(n,) = struct.unpack_from("<Q", b, at); at += 8
+r = np.frombuffer(b, "<f8", 3 * n, at).reshape(n, 3)
+f0 = gsd.hoomd.open(sys.argv[2], "rb")[0]
+box = f0.configuration.box
+pos = f0.particles.position.astype(float) + [box[0] / 2, box[1] / 2, 0.0]
+assert f0.particles.N == n and np.allclose(pos, r, atol=1e-4), np.abs(pos - r).max()
+PYEOF
+
 # --- help and version ------------------------------------------------------------------------
 for sub in run resume check bench; do
   "$OSC" $sub --help > /dev/null 2>&1 && pass "$sub --help" || fail "$sub --help"
