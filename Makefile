@@ -28,3 +28,12 @@ bench: build
 
 clean:
 	rm -rf $(BUILD)
+
+# The paper's figures and numbers (paper/README.md): `paper` runs the paper's systems (many hours
+# on 2 cores; resumable: run it again after an interruption), `paper-quick` reduced ones (minutes).
+.PHONY: paper paper-quick
+paper: build
+	$(PY) python/paper.py full --binary $(BUILD)/oscillon -j $(JOBS)
+
+paper-quick: build
+	$(PY) python/paper.py quick --binary $(BUILD)/oscillon -j $(JOBS)

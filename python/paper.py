@@ -1,0 +1,1696 @@
+#!/usr/bin/python3
+"""Reproduce the figures and numbers of Moon, Swift & Swinney, "Role of friction in pattern
+formation in oscillated granular layers", Phys. Rev. E 69, 031301 (2004).
+
+    /usr/bin/python3 python/paper.py full  [-j 2] [--out DIR] [--binary build/oscillon] [--no-run]
+    /usr/bin/python3 python/paper.py quick [-j 2] [--out DIR] [--binary build/oscillon] [--no-run]
+
+(`make paper` / `make paper-quick`.) Each mode is a list of runs (name, run file under paper/runs/
+or examples/, --set overrides), executed as separate `oscillon` processes, at most -j at a time.
+A mode is resumable: a run whose status.json says "finished" is skipped, a "stopped" or
+"running" one (an interrupted pipeline) is continued with `oscillon resume`, a "failed" one is
+reported (and not retried: a resumed run is bit-identical, it would fail again; delete its
+directory to start it afresh). SIGINT/SIGTERM stop the pipeline cleanly: every running oscillon
+gets one SIGTERM, writes a checkpoint at its next cycle boundary and exits (status 3); the next
+invocation continues. After the runs it analyses their results.h5 and writes the report
+(paper/REPORT.md or paper/REPORT-quick.md) with PNG figures (paper/figures/ or
+paper/figures-quick/) and a machine-readable summary.json in the output directory.
+
+Output directories: the runs go to paper/out/<mode>/<name>/ (or DIR/<name>/ with --out DIR, and
+then the report, the figures and summary.json go under DIR too). Per run, the wall time of every
+oscillon process is kept in <out>/timings.json; its log (stdout + stderr) in <out>/logs/.
+
+Exit status: 0 all runs finished (and, in quick mode, every asserted fact holds); 1 a run failed
+or could not start, or an error; 3 interrupted (resumable); 4 quick mode: a fact failed.
+
+Only numpy, h5py, matplotlib (Agg) and tomllib are needed: Debian's /usr/bin/python3.
+"""
+from __future__ import annotations
+
+import argparse
+import ctypes
+import datetime
+import fcntl
+import json
+import math
+import os
+import shlex
+import signal
+import subprocess
+import sys
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+sys.dont_write_bytecode = True  # keep python/ free of __pycache__
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+from oscillon_io import PATTERN_LABELS, RunDir  # noqa: E402
+
+DPI = 120
+PAPER = "Moon, Swift & Swinney, Phys. Rev. E 69, 031301 (2004)"
+
+
+def log(msg: str) -> None:
+    print(f"[paper {datetime.datetime.now().strftime('%H:%M:%S')}] {msg}", flush=True)
+
+
+# =============================================================================================
+# The runs
+# =============================================================================================
+FRICTIONLESS = ("grains.beta0=-1", "grains.mu=0", "plate.beta0=-1", "plate.mu=0")
+NO_MU = ("grains.mu=0", "plate.mu=0")
+E05 = ("grains.e0=0.5", "plate.e0=0.5")
+
+
+@dataclass
+class Run:
+    name: str
+    file: str                       # relative to the repository root
+    sets: Tuple[str, ...] = ()      # --set key=value
+    role: str = ""                  # fig1 | fig2 | sec4c | fig5 | fig3 | fig4
+    variant: str = ""               # role-specific label
+    start_from: Optional[str] = None  # run whose final checkpoint is system.initial_state
+    what: str = ""                  # one line for the report
+
+    def definition(self, out: str) -> dict:
+        return {"file": self.file, "sets": list(self.all_sets(out))}
+
+    def all_sets(self, out: str) -> Tuple[str, ...]:
+        if self.start_from:
+            return (f"system.initial_state={os.path.join(out, self.start_from)}",) + self.sets
+        return self.sets
+
+
+def sec4c_runs(file: str) -> List[Run]:
+    runs = []
+    for cond, extra, label in (("a", (), "Gamma = 3.0, f* = 0.27 (Fig. 4a)"),
+                               ("b", ("drive.fstar=0.44",), "Gamma = 3.0, f* = 0.44 (Fig. 4b)")):
+        runs += [
+            Run(f"sec4c-{cond}-frictional", file, extra, "sec4c", f"{cond}:frictional",
+                what=f"Sec. IV C, {label}: frictional, e0 = 0.7"),
+            Run(f"sec4c-{cond}-frictionless", file, extra + NO_MU, "sec4c", f"{cond}:frictionless",
+                what=f"Sec. IV C, {label}: mu = 0, e0 = 0.7"),
+            Run(f"sec4c-{cond}-frictionless-e05", file, extra + NO_MU + E05, "sec4c",
+                f"{cond}:frictionless-e05", what=f"Sec. IV C, {label}: mu = 0, e0 = 0.5"),
+        ]
+    return runs
+
+
+def quick_runs() -> List[Run]:
+    q = "paper/runs/"
+    # The most expensive first, so that the two cores stay busy until the end (measured on the
+    # 2-core machine, one core each: fig1-* ~55 s, fig5-frictional ~65 s, fig2 ~30 s, the
+    # sec4c-* 5-20 s, fig5-frictionless ~15 s).
+    return [
+        Run("fig1-frictionless", q + "quick-fig1-frictionless.toml", (), "fig1", "frictionless",
+            what="Fig. 1 frictionless branch: 60x10, 2,670 grains, Gamma 2.7->1.8->2.7 step 0.3, 20 cycles each"),
+        Run("fig1-frictional", q + "quick-fig1-frictional.toml", (), "fig1", "frictional",
+            what="Fig. 1 frictional branch: 60x10, 2,670 grains, Gamma 3.3->2.4->3.3 step 0.3, 20 cycles each"),
+        Run("fig5-frictional", q + "quick-fig5.toml", (), "fig5", "frictional",
+            what="Fig. 5(b): 20x20, 3,938 grains, H = 10, e0 = 0.9, frictional, 10 + 20 cycles"),
+        Run("fig2", q + "quick-fig2.toml", (), "fig2",
+            what="Fig. 2: 60x10, 2,670 grains, Gamma 3, 30 cycles frictional + 60 frictionless"),
+        *sec4c_runs(q + "quick-sec4c.toml"),
+        Run("fig5-frictionless", q + "quick-fig5.toml", FRICTIONLESS, "fig5", "frictionless",
+            what="Fig. 5(a): 20x20, 3,938 grains, H = 10, e0 = 0.9, frictionless, 10 + 20 cycles"),
+    ]
+
+
+def full_runs() -> List[Run]:
+    e = "examples/"
+    # Cheapest first: the report has Figs. 5, 2, 1 and Sec. IV C before the big 3D layers.
+    runs = [
+        Run("fig5-frictional", e + "fig5-shock.toml", (), "fig5", "frictional",
+            what="Fig. 5(b): 20x20, 3,938 grains, H = 10, e0 = 0.9, frictional"),
+        Run("fig5-frictionless", e + "fig5-shock.toml", FRICTIONLESS, "fig5", "frictionless",
+            what="Fig. 5(a): 20x20, 3,938 grains, H = 10, e0 = 0.9, frictionless"),
+        Run("fig2", e + "fig2-friction-removed.toml", (), "fig2",
+            what="Fig. 2: 200x10, 8,900 grains, Gamma 3, 100 cycles frictional + 300 frictionless"),
+        Run("fig1-frictional", e + "fig1-quasi2d-ramp.toml", (), "fig1", "frictional",
+            what="Fig. 1 frictional: 200x10, 8,900 grains, Gamma 3.5->2.1->3.5 step 0.1, 60 cycles each"),
+        Run("fig1-frictionless", e + "fig1-quasi2d-ramp-frictionless.toml", (), "fig1",
+            "frictionless",
+            what="Fig. 1 frictionless: 200x10, 8,900 grains, Gamma 2.8->1.5->2.8 step 0.1, 60 cycles each"),
+        *sec4c_runs(e + "sec4c-collision-rates.toml"),
+        Run("fig4-a", e + "fig4-frictionless-squares.toml", (), "fig4", "a",
+            what="Fig. 4(a): 100x100, 65,500 frictionless grains, flat (Gamma 2) -> Gamma 3, f* 0.27"),
+        Run("fig4-b", e + "fig4-frictionless-squares.toml", ("stage.2.drive.fstar=0.44",), "fig4",
+            "b", what="Fig. 4(b): as (a), switched to Gamma 3.0, f* = 0.44"),
+        Run("fig4-c", e + "fig4-frictionless-squares.toml",
+            ("stage.2.drive.Gamma=4.0", "stage.2.drive.fstar=0.38"), "fig4", "c",
+            what="Fig. 4(c): as (a), switched to Gamma 4.0, f* = 0.38"),
+        Run("fig3-squares", "paper/runs/fig3-squares.toml", (), "fig3", "squares",
+            what="Fig. 3, t < 0: 200x200, 181,390 frictional grains, Gamma 3, f* 0.27, 100 cycles"),
+        Run("fig3-a", "paper/runs/fig3-continue.toml", (), "fig3", "a", start_from="fig3-squares",
+            what="Fig. 3(a): the square pattern continued, 60 cycles"),
+        Run("fig3-b", "paper/runs/fig3-continue.toml", ("plate.mu=0",), "fig3", "b",
+            start_from="fig3-squares", what="Fig. 3(b): plate friction removed (mu_w = 0)"),
+        Run("fig3-c", "paper/runs/fig3-continue.toml", ("plate.mu=0", "plate.e0=0.5"), "fig3",
+            "c", start_from="fig3-squares", what="Fig. 3(c): mu_w = 0 and e0_w = 0.5"),
+    ]
+    return runs
+
+
+MODES = {"full": full_runs, "quick": quick_runs}
+
+# Analysis settings per mode: strobed frames averaged per Gamma in Fig. 1 (the paper: 10).
+FIG1_FRAMES = {"full": 10, "quick": 5}
+
+
+# =============================================================================================
+# Executing the runs
+# =============================================================================================
+def _pdeathsig() -> None:
+    """In the child: SIGTERM when the pipeline dies (even by SIGKILL), so that no oscillon is
+    left running unattended in a run directory that the next pipeline would resume."""
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
+def read_json(path: str) -> dict:
+    try:
+        with open(path) as fh:
+            return json.load(fh)
+    except (OSError, ValueError):
+        return {}
+
+
+def write_json_atomic(path: str, data) -> None:
+    tmp = path + ".tmp"
+    with open(tmp, "w") as fh:
+        json.dump(data, fh, indent=1, sort_keys=True)
+        fh.write("\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def run_state(d: str) -> str:
+    """absent | fresh (a directory to start with --force) | running | stopped | finished |
+    failed."""
+    if not os.path.isdir(d) or not os.path.exists(os.path.join(d, "config.toml")):
+        return "absent"
+    st = read_json(os.path.join(d, "status.json")).get("state", "")
+    if st in ("finished", "failed"):
+        return st
+    if not os.path.exists(os.path.join(d, "checkpoint.bin")):
+        return "fresh"  # killed before its first checkpoint: nothing to resume
+    return st if st in ("running", "stopped") else "stopped"
+
+
+class Pipeline:
+    def __init__(self, mode: str, runs: List[Run], out: str, binary: str, jobs: int):
+        self.mode, self.runs, self.out, self.binary, self.jobs = mode, runs, out, binary, jobs
+        self.timings_path = os.path.join(out, "timings.json")
+        self.timings = read_json(self.timings_path)
+        self.outcome: Dict[str, str] = {}   # name -> finished | failed | blocked | error | stopped
+        self.messages: Dict[str, str] = {}
+        self.stop = 0                       # signals received
+        self.running: Dict[str, Tuple[subprocess.Popen, float, str, object]] = {}
+        self.started = 0                    # oscillon processes started by this invocation
+
+    def dir(self, r: Run) -> str:
+        return os.path.join(self.out, r.name)
+
+    def _signal(self, signum, _frame) -> None:
+        self.stop += 1
+        # First signal: one SIGTERM each (checkpoint at the next cycle boundary, exit 3).
+        # A second one: SIGINT again, and oscillon exits at once (resumable from its last
+        # checkpoint), as a second Ctrl-C does to oscillon itself.
+        sig = signal.SIGTERM if self.stop == 1 else signal.SIGINT
+        if self.stop == 1:
+            log(f"signal {signum}: stopping the running oscillon processes at their next cycle "
+                f"boundary (a second signal stops them at once)")
+        for name, (p, *_rest) in self.running.items():
+            if p.poll() is None:
+                try:
+                    p.send_signal(sig)
+                except ProcessLookupError:
+                    pass
+
+    def launch(self, r: Run, state: str) -> None:
+        d = self.dir(r)
+        if state in ("running", "stopped"):
+            cmd, kind = [self.binary, "resume", d, "-q"], "resume"
+        else:
+            cmd = [self.binary, "run", os.path.join(ROOT, r.file), "-o", d, "-q"]
+            if state == "fresh":
+                cmd.append("--force")
+            for s in r.all_sets(self.out):
+                cmd += ["--set", s]
+            kind = "run"
+        os.makedirs(os.path.join(self.out, "logs"), exist_ok=True)
+        fh = open(os.path.join(self.out, "logs", r.name + ".log"), "a")
+        fh.write(f"\n### {datetime.datetime.now().isoformat(timespec='seconds')}  "
+                 f"{' '.join(shlex.quote(c) for c in cmd)}\n")
+        fh.flush()
+        rec = self.timings.setdefault(r.name, {"sessions": []})
+        rec["definition"] = r.definition(self.out)
+        log(f"{kind:6s} {r.name}" + (f" (was {state})" if kind == "resume" else "") + ": " +
+            " ".join(shlex.quote(os.path.relpath(c, ROOT) if c.startswith(ROOT) else c)
+                     for c in cmd[1:]))
+        p = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, cwd=ROOT,
+                             preexec_fn=_pdeathsig, start_new_session=True)
+        self.running[r.name] = (p, time.monotonic(), kind, fh)
+        self.started += 1
+
+    def reap(self, name: str) -> None:
+        p, t0, kind, fh = self.running.pop(name)
+        wall = time.monotonic() - t0
+        fh.close()
+        rc = p.returncode
+        rec = self.timings.setdefault(name, {"sessions": []})
+        rec["sessions"].append({"kind": kind, "wall_s": round(wall, 3), "rc": rc,
+                                "ended": datetime.datetime.now().isoformat(timespec="seconds")})
+        write_json_atomic(self.timings_path, self.timings)
+        state = run_state(os.path.join(self.out, name))
+        if rc == 0 and state == "finished":
+            self.outcome[name] = "finished"
+            log(f"done   {name}: finished in {wall:.1f} s")
+        elif rc == 3 or state == "stopped":
+            self.outcome[name] = "stopped"
+            log(f"stop   {name}: stopped after {wall:.1f} s (resumable)")
+        elif rc in (130, -signal.SIGINT, -signal.SIGTERM) and self.stop:
+            self.outcome[name] = "stopped"
+            log(f"stop   {name}: interrupted after {wall:.1f} s (resumable from its last checkpoint)")
+        else:
+            self.outcome[name] = "failed" if state == "failed" else "error"
+            msg = last_error_line(os.path.join(self.out, "logs", name + ".log"))
+            self.messages[name] = msg
+            log(f"FAIL   {name}: exit status {rc} after {wall:.1f} s: {msg}")
+
+    def execute(self) -> int:
+        os.makedirs(self.out, exist_ok=True)
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self._signal)
+        pending = list(self.runs)
+        by_name = {r.name: r for r in self.runs}
+        last_progress = time.monotonic()
+        while pending or self.running:
+            for r in list(pending):
+                if self.stop or len(self.running) >= self.jobs:
+                    break
+                state = run_state(self.dir(r))
+                if state == "finished":
+                    self.outcome[r.name] = "finished"
+                    old = self.timings.get(r.name, {}).get("definition")
+                    if old is not None and old != r.definition(self.out):
+                        log(f"note   {r.name}: finished, but its definition changed since "
+                            f"(delete {self.dir(r)} to redo it)")
+                    pending.remove(r)
+                    continue
+                if state == "failed":
+                    self.outcome[r.name] = "failed"
+                    self.messages[r.name] = last_error_line(
+                        os.path.join(self.out, "logs", r.name + ".log")) or \
+                        last_error_line(os.path.join(self.dir(r), "log.txt"))
+                    log(f"FAIL   {r.name}: failed in an earlier session (not retried; delete "
+                        f"{self.dir(r)} to start it afresh): {self.messages[r.name]}")
+                    pending.remove(r)
+                    continue
+                if r.start_from and state in ("absent", "fresh"):
+                    dep = by_name[r.start_from]
+                    dep_state = self.outcome.get(dep.name)
+                    if dep_state in ("failed", "error", "blocked"):
+                        self.outcome[r.name] = "blocked"
+                        self.messages[r.name] = f"its initial state {dep.name} did not finish"
+                        log(f"skip   {r.name}: {self.messages[r.name]}")
+                        pending.remove(r)
+                        continue
+                    if dep_state != "finished":
+                        continue  # wait for it
+                pending.remove(r)
+                self.launch(r, state)
+            if self.stop and not self.running:
+                break
+            for name in list(self.running):
+                if self.running[name][0].poll() is not None:
+                    self.reap(name)
+            if self.running and time.monotonic() - last_progress > 60:
+                last_progress = time.monotonic()
+                parts = []
+                for name in self.running:
+                    s = read_json(os.path.join(self.out, name, "status.json"))
+                    parts.append(f"{name} (checkpoint at cycle {s.get('cycle', '?')})")
+                log("running: " + ", ".join(parts))
+            time.sleep(0.25)
+        for r in pending:
+            st = run_state(self.dir(r))
+            self.outcome.setdefault(r.name, "not started" if st == "absent" else st)
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_DFL)
+        if self.stop:
+            return 3
+        return 0 if all(self.outcome.get(r.name) == "finished" for r in self.runs) else 1
+
+
+def last_error_line(path: str) -> str:
+    try:
+        with open(path, errors="replace") as fh:
+            lines = [ln.strip() for ln in fh if ln.strip()]
+    except OSError:
+        return ""
+    for ln in reversed(lines):
+        if "error" in ln.lower():
+            return ln[:400]
+    return lines[-1][:400] if lines else ""
+
+
+# =============================================================================================
+# Analysis helpers
+# =============================================================================================
+def nan() -> float:
+    return float("nan")
+
+
+def finite(x) -> bool:
+    return x is not None and isinstance(x, (int, float)) and math.isfinite(x)
+
+
+def mean_sem(x: np.ndarray) -> Tuple[float, float, float]:
+    """mean, standard error of the mean, standard deviation (nan for empty input)."""
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    if len(x) == 0:
+        return nan(), nan(), nan()
+    if len(x) == 1:
+        return float(x[0]), nan(), nan()
+    sd = float(np.std(x, ddof=1))
+    return float(np.mean(x)), sd / math.sqrt(len(x)), sd
+
+
+def gamma_round(g: float) -> float:
+    return round(float(g), 6)
+
+
+def run_info(run: RunDir, ts: dict) -> dict:
+    cfg = run.config["system"]
+    info = {"N": int(cfg["N"]), "Lx": float(cfg["Lx"]), "Ly": float(cfg["Ly"]),
+            "H": float(run.layer_depth), "stages": len(run.config.get("stage", [])),
+            "cycles": int(sum(int(s["cycles"]) for s in run.config.get("stage", []))),
+            "cycles_done": int(len(ts.get("cycle", []))),
+            "collisions": nan()}
+    if ts and "pair_collisions" in ts:
+        info["collisions"] = float(np.sum(ts["pair_collisions"]) + np.sum(ts["plate_collisions"])
+                                   + np.sum(ts["wall_collisions"]))
+    meta = run.metadata
+    info["version"] = f"{meta.get('oscillon_version', '?')} ({meta.get('git_commit', '?')})"
+    return info
+
+
+def stage_rows(ts: dict, stage: int) -> np.ndarray:
+    return np.flatnonzero(ts["stage"].astype(int) == stage) if ts else np.zeros(0, int)
+
+
+def measure_stage(run: RunDir) -> int:
+    """The stage named "measure" (the examples' convention), else the last one."""
+    for s in run.stages():
+        if s.name == "measure":
+            return s.index
+    return run.stages()[-1].index
+
+
+def impact_from_rate(rate: np.ndarray, fraction: float = 0.5) -> float:
+    """analysis::impact_phase_from_rate (src/analysis/hydro.cpp) on a rate binned in fractions
+    of the cycle from phase 0, returned in the paper's convention ft = (x + 1/4) mod 1: the
+    threshold is fraction * max; the flight is the longest cyclic run of bins below it; the
+    impact is the upward crossing after it, interpolated between bin centres."""
+    rate = np.asarray(rate, dtype=float)
+    n = len(rate)
+    if n == 0 or not np.all(np.isfinite(rate)) or not rate.max() > 0:
+        return nan()
+    thr = fraction * rate.max()
+    below = rate < thr
+    best_start, best_len = -1, 0
+    for p in range(n):
+        if not below[p] or below[p - 1]:
+            continue
+        ln = 0
+        while ln < n and below[(p + ln) % n]:
+            ln += 1
+        if ln > best_len:
+            best_start, best_len = p, ln
+    if best_start < 0:
+        return nan()
+    last = (best_start + best_len - 1) % n
+    hit = (last + 1) % n
+    t = (thr - rate[last]) / (rate[hit] - rate[last])
+    x = (last + 0.5 + t) / n
+    return float((x + 0.25) % 1.0)
+
+
+# =============================================================================================
+# Fig. 1
+# =============================================================================================
+def fig1_stages(run: RunDir, n_frames: int) -> List[dict]:
+    st = run.strobe()
+    rows = []
+    if st is None or len(st) == 0:
+        return rows
+    for s in run.stages():
+        idx = st.of_stage(s.index)
+        if len(idx) < 2:
+            continue
+        use = idx[-n_frames:] if len(idx) > n_frames else idx[1:]  # never the frame at the
+        amp = st["amplitude"][use]                                   # stage's first cycle
+        lam = st["wavelength"][use]
+        name = s.name.lower()
+        direction = -1 if name.startswith("down") else (1 if name.startswith("up") else 0)
+        rows.append({"stage": s.index, "name": s.name, "Gamma": gamma_round(s.Gamma),
+                     "dir": direction, "frames": int(len(use)),
+                     "amp": float(np.mean(amp)), "amp_std": float(np.std(amp, ddof=1)),
+                     "lam": float(np.mean(lam)), "lam_std": float(np.std(lam, ddof=1)),
+                     "complete": bool(len(idx) >= (s.cycles // 2) - 1)})
+    # A run with stages named down-*/up-* (the ramps): only those (not e.g. a "start" stage in
+    # which the pattern forms from the initial gas). Otherwise every stage, its direction from
+    # the change of Gamma.
+    if any(r["dir"] for r in rows):
+        rows = [r for r in rows if r["dir"]]
+    for i, r in enumerate(rows):
+        if r["dir"] == 0:
+            prev = rows[i - 1]["Gamma"] if i else None
+            r["dir"] = -1 if prev is None or r["Gamma"] < prev else 1
+    return rows
+
+
+def onset_analysis(rows: List[dict]) -> dict:
+    """Gamma_c from the increasing branch; rule stated in the report (RULE_GAMMA_C)."""
+    out = {"a_flat": nan(), "threshold": nan(), "Gamma_c": nan(), "Gamma_c_interp": nan(),
+           "Gamma_c_err": nan(), "Gamma_d": nan(), "hysteresis": nan(), "hysteresis_err": nan(),
+           "bound": "", "step": nan()}
+    rows = [r for r in rows if r["complete"]]
+    if len(rows) < 2:
+        return out
+    a_flat = min(r["amp"] for r in rows)
+    thr = 3.0 * a_flat
+    out.update(a_flat=a_flat, threshold=thr)
+    gam = sorted({r["Gamma"] for r in rows})
+    step = float(np.min(np.diff(gam))) if len(gam) > 1 else nan()
+    out["step"] = step
+
+    def lowest_above(branch):
+        """(lowest Gamma from which on every stage of the branch is above thr, the stage just
+        below it or None)."""
+        br = sorted(branch, key=lambda r: r["Gamma"])
+        if not br:
+            return None, None
+        k = len(br)
+        while k > 0 and br[k - 1]["amp"] > thr:
+            k -= 1
+        if k == len(br):
+            return None, br[-1]
+        return br[k], (br[k - 1] if k > 0 else None)
+
+    up = [r for r in rows if r["dir"] > 0]
+    down = [r for r in rows if r["dir"] < 0]
+    c, below = lowest_above(up)
+    if c is not None:
+        out["Gamma_c"] = c["Gamma"]
+        out["Gamma_c_err"] = step / 2
+        if below is not None:
+            g0, a0, g1, a1 = below["Gamma"], below["amp"], c["Gamma"], c["amp"]
+            out["Gamma_c_interp"] = g0 + (thr - a0) * (g1 - g0) / (a1 - a0)
+        else:
+            out["bound"] = "upper bound: the lowest Gamma of the increasing branch is patterned"
+    d, _ = lowest_above(down)
+    if d is not None:
+        out["Gamma_d"] = d["Gamma"]
+        if finite(out["Gamma_c"]):
+            out["hysteresis"] = out["Gamma_c"] - d["Gamma"]
+            out["hysteresis_err"] = step
+    # Relative fluctuation of the amplitude above onset (paper: larger without friction).
+    pat = [r for r in rows if r["amp"] > thr and r["amp"] > 0]
+    out["rel_fluct"] = float(np.mean([r["amp_std"] / r["amp"] for r in pat])) if pat else nan()
+    out["lam_fluct"] = float(np.mean([r["lam_std"] for r in pat])) if pat else nan()
+    return out
+
+
+RULE_GAMMA_C = (
+    "flat-layer noise a_flat = the smallest per-Gamma mean amplitude of the run (the flattest "
+    "state it reached); threshold a_th = 3 a_flat; Gamma_c = the lowest Gamma of the increasing "
+    "branch from which on the mean amplitude of every stage of that branch exceeds a_th "
+    "(uncertainty: half the Gamma step; `interp` is the linear interpolation of the crossing "
+    "of a_th between the last stage below and Gamma_c); Gamma_d = the same on the decreasing "
+    "branch (the lowest Gamma down to which the pattern survives); hysteresis width = "
+    "Gamma_c - Gamma_d (uncertainty: one step)")
+
+
+def amplitude_at_reduced(rows: List[dict], gc: float, eps: float) -> float:
+    up = sorted([r for r in rows if r["dir"] > 0 and r["complete"]], key=lambda r: r["Gamma"])
+    if not finite(gc) or len(up) < 2:
+        return nan()
+    g = np.array([r["Gamma"] for r in up])
+    a = np.array([r["amp"] for r in up])
+    x = gc * (1 + eps)
+    if x < g[0] or x > g[-1]:
+        return nan()
+    return float(np.interp(x, g, a))
+
+
+def analyse_fig1(runs: Dict[str, RunDir], mode: str) -> dict:
+    n_frames = FIG1_FRAMES[mode]
+    res = {"n_frames": n_frames, "branches": {}}
+    for variant, run in runs.items():
+        rows = fig1_stages(run, n_frames)
+        res["branches"][variant] = {"rows": rows, **onset_analysis(rows)}
+    fr, fl = res["branches"].get("frictional"), res["branches"].get("frictionless")
+    res["ratio"] = res["ratio_err"] = nan()
+    res["amp_ratio"] = {}
+    if fr and fl and finite(fr["Gamma_c"]) and finite(fl["Gamma_c"]):
+        r = fl["Gamma_c"] / fr["Gamma_c"]
+        res["ratio"] = r
+        res["ratio_err"] = r * math.hypot(fl["Gamma_c_err"] / fl["Gamma_c"],
+                                          fr["Gamma_c_err"] / fr["Gamma_c"])
+        for eps in (0.1, 0.2, 0.3):
+            a_fr = amplitude_at_reduced(fr["rows"], fr["Gamma_c"], eps)
+            a_fl = amplitude_at_reduced(fl["rows"], fl["Gamma_c"], eps)
+            if finite(a_fr) and finite(a_fl) and a_fr > 0:
+                res["amp_ratio"][f"{eps:.1f}"] = {"frictional": a_fr, "frictionless": a_fl,
+                                                  "ratio": a_fl / a_fr}
+    # Amplitudes at a common Gamma (the quick mode's weaker fact).
+    res["common"] = {}
+    if fr and fl:
+        for g in sorted({r["Gamma"] for r in fr["rows"]} & {r["Gamma"] for r in fl["rows"]}):
+            a = [r["amp"] for r in fr["rows"] if r["Gamma"] == g and r["complete"]]
+            b = [r["amp"] for r in fl["rows"] if r["Gamma"] == g and r["complete"]]
+            if a and b:
+                res["common"][f"{g:g}"] = {"frictional": float(np.mean(a)),
+                                           "frictionless": float(np.mean(b))}
+    return res
+
+
+def plot_fig1(res: dict, path: str) -> bool:
+    br = res["branches"]
+    if not br:
+        return False
+    fig, axes = plt.subplots(1, len(br), figsize=(5.2 * len(br), 4.2), squeeze=False)
+    for ax, (variant, b) in zip(axes[0], sorted(br.items())):
+        for d, color, label in ((-1, "0.6", r"decreasing $\Gamma$"), (1, "k", r"increasing $\Gamma$")):
+            rr = sorted([r for r in b["rows"] if r["dir"] == d], key=lambda r: r["Gamma"])
+            if rr:
+                ax.errorbar([r["Gamma"] for r in rr], [r["amp"] for r in rr],
+                            yerr=[r["amp_std"] for r in rr], fmt="o-", color=color, ms=4,
+                            lw=1.2, capsize=3, label=label)
+        if finite(b["threshold"]):
+            ax.axhline(b["threshold"], color="C0", lw=0.8, ls=":",
+                       label=f"threshold 3 a_flat = {b['threshold']:.2f}")
+        if finite(b["Gamma_c"]):
+            ax.axvline(b["Gamma_c"], color="C3", lw=0.8, ls="--",
+                       label=rf"$\Gamma_c$ = {b['Gamma_c']:.2f}")
+        ax.set_xlabel(r"$\Gamma$")
+        ax.set_ylabel(r"amplitude of the most intense mode / $\sigma$")
+        ax.set_ylim(bottom=0)
+        ax.set_title(f"{variant}: mean $\\pm$ std over the last {res['n_frames']} f/2 frames",
+                     fontsize=9)
+        ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
+# =============================================================================================
+# Fig. 2
+# =============================================================================================
+def wander(profile: np.ndarray, Lx: float) -> dict:
+    """Dominant Fourier mode of the y-averaged column density of each frame, its phase as a
+    peak position, and the rms displacement per strobed frame."""
+    if profile is None or len(profile) < 3:
+        return {}
+    nx = profile.shape[1]
+    F = np.fft.rfft(profile - profile.mean(axis=1, keepdims=True), axis=1)
+    power = (np.abs(F) ** 2).sum(axis=0)
+    power[0] = 0
+    m = int(np.argmax(power))
+    if m == 0:
+        return {}
+    k = 2 * math.pi * m / Lx
+    phi = np.angle(F[:, m])
+    dphi = (np.diff(phi) + math.pi) % (2 * math.pi) - math.pi
+    dx = -dphi / k
+    x = -phi[0] / k + np.concatenate([[0.0], np.cumsum(dx)])
+    n = len(dx)
+    rms = float(np.sqrt(np.mean(dx ** 2)))
+    sd = float(np.std(dx, ddof=1)) if n > 1 else nan()
+    return {"m": m, "wavelength": Lx / m, "steps": n, "rms_step": rms,
+            "rms_step_err": rms / math.sqrt(2 * n), "mean_step": float(np.mean(dx)),
+            "sd_step": sd, "sd_step_err": sd / math.sqrt(2 * (n - 1)) if n > 1 else nan(),
+            "rms_dev": float(np.std(x)), "x": x.tolist(),
+            "mode_amp": float(np.mean(np.abs(F[:, m])) * 2 / nx)}
+
+
+def analyse_fig2(run: RunDir) -> dict:
+    st = run.strobe()
+    stages = run.stages()
+    if st is None or len(st) == 0 or st.profile is None or len(stages) < 2:
+        return {}
+    Lx = float(run.config["system"]["Lx"])
+    i0, i1 = st.of_stage(stages[0].index), st.of_stage(stages[1].index)
+    before = i0[len(i0) // 2:]          # the second half: the pattern has formed
+    after = i1[1:]                      # frame 0 of a stage shows the previous stage's state
+    res = {"before": wander(st.profile[before], Lx), "after": wander(st.profile[after], Lx),
+           "frames_before": int(len(before)), "frames_after": int(len(after)),
+           "cycles_before": [int(st["cycle"][before[0]]), int(st["cycle"][before[-1]])] if len(before) else [],
+           "cycles_after": [int(st["cycle"][after[0]]), int(st["cycle"][after[-1]])] if len(after) else []}
+    for key, idx in (("before", before), ("after", after)):
+        if len(idx):
+            res[key]["env_amp"] = float(np.mean(st["amplitude"][idx]))
+            res[key]["env_amp_std"] = float(np.std(st["amplitude"][idx], ddof=1)) if len(idx) > 1 else nan()
+            res[key]["env_lam"] = float(np.mean(st["wavelength"][idx]))
+    b, a = res["before"], res["after"]
+    res["ratio"] = (a["rms_step"] / b["rms_step"]) if b and a and b.get("rms_step", 0) > 0 else nan()
+    res["ratio_err"] = (res["ratio"] * math.hypot(a["rms_step_err"] / a["rms_step"],
+                                                  b["rms_step_err"] / b["rms_step"])
+                        if finite(res["ratio"]) and a["rms_step"] > 0 else nan())
+    res["switch_cycle"] = stages[1].first_cycle
+    return res
+
+
+def plot_fig2(run: RunDir, res: dict, path: str) -> bool:
+    st = run.strobe()
+    if st is None or st.profile is None or len(st) < 2:
+        return False
+    Lx = float(run.config["system"]["Lx"])
+    sw = run.stages()[1].first_cycle
+    t = st["cycle"] - sw
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 6), gridspec_kw={"width_ratios": [3, 1.4]},
+                                  sharey=True)
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 2.0
+    ax.imshow(st.profile, cmap="gray", aspect="auto", interpolation="nearest",
+              extent=[0, Lx, t[-1] + dt / 2, t[0] - dt / 2])
+    ax.axhline(0, color="w", ls="--", lw=1.2)
+    ax.set_xlabel(r"$x\ /\ \sigma$")
+    ax.set_ylabel(r"$t\ /\ T$ (friction removed at $t = 0$)")
+    ax.set_title("f/2-strobed y-averaged column density (white = more grains)", fontsize=9)
+    for key, color in (("before", "k"), ("after", "C3")):
+        w = res.get(key) or {}
+        if not w:
+            continue
+        idx = st.of_stage(0) if key == "before" else st.of_stage(1)
+        idx = idx[len(idx) // 2:] if key == "before" else idx[1:]
+        x = np.asarray(w["x"])
+        ax2.plot(x - x.mean(), t[idx], "-", color=color, lw=1,
+                 label=f"{key}: rms step {w['rms_step']:.2f}$\\sigma$/frame")
+    ax2.axhline(0, color="0.5", ls="--", lw=0.8)
+    ax2.set_xlabel(r"peak position $-$ its mean / $\sigma$")
+    ax2.set_title("dominant mode's phase as a position", fontsize=9)
+    ax2.legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
+# =============================================================================================
+# Sec. IV C
+# =============================================================================================
+# (condition, variant) -> (collisions per grain per cycle, E_rot/E_trans) as printed in Sec. IV C
+SEC4C_PAPER = {("a", "frictional"): (204, 0.029), ("b", "frictional"): (89, 0.044),
+               ("a", "frictionless"): (99, None), ("b", "frictionless"): (44, None),
+               ("a", "frictionless-e05"): (203, None), ("b", "frictionless-e05"): (100, None)}
+
+
+def analyse_sec4c(runs: Dict[str, RunDir]) -> dict:
+    res = {"runs": {}}
+    for variant, run in runs.items():
+        ts = run.timeseries()
+        if not ts:
+            continue
+        idx = stage_rows(ts, measure_stage(run))
+        if len(idx) == 0:
+            continue
+        N = float(run.config["system"]["N"])
+        part = ts["collisions_per_grain"][idx]
+        events = (ts["pair_collisions"][idx] + ts["plate_collisions"][idx]
+                  + ts["wall_collisions"][idx]) / N
+        cond, var = variant.split(":")
+        p = SEC4C_PAPER.get((cond, var), (None, None))
+        m1, e1, _ = mean_sem(part)
+        m2, e2, _ = mean_sem(events)
+        m3, e3, _ = mean_sem(ts["rot_trans_ratio"][idx])
+        res["runs"][variant] = {"condition": cond, "variant": var, "cycles": int(len(idx)),
+                                "participations": m1, "participations_err": e1,
+                                "events": m2, "events_err": e2, "ratio": m3, "ratio_err": e3,
+                                "plate_per_grain": float(np.mean(ts["plate_collisions"][idx]) / N),
+                                "paper_collisions": p[0], "paper_ratio": p[1]}
+    # Which definition is closer to the paper's numbers: mean |log(ours / paper)|.
+    dev = {}
+    for key in ("participations", "events"):
+        d = [abs(math.log(r[key] / r["paper_collisions"])) for r in res["runs"].values()
+             if r["paper_collisions"] and finite(r[key]) and r[key] > 0]
+        dev[key] = float(np.mean(d)) if d else nan()
+    res["log_dev"] = dev
+    res["closer"] = (min(dev, key=lambda k: dev[k]) if all(finite(v) for v in dev.values())
+                     else "")
+    # Friction raises the collision rate at equal e0 (fact a).
+    res["friction_factor"] = {}
+    for cond in ("a", "b"):
+        fr, fl = res["runs"].get(f"{cond}:frictional"), res["runs"].get(f"{cond}:frictionless")
+        if fr and fl and fl["events"] > 0:
+            res["friction_factor"][cond] = {
+                "frictional": fr["events"], "frictionless": fl["events"],
+                "factor": fr["events"] / fl["events"],
+                "factor_err": fr["events"] / fl["events"] * math.hypot(
+                    fr["events_err"] / fr["events"], fl["events_err"] / fl["events"])}
+    return res
+
+
+def plot_sec4c(res: dict, path: str) -> bool:
+    rr = res.get("runs", {})
+    if not rr:
+        return False
+    keys = sorted(rr, key=lambda k: (k.split(":")[0], ["frictional", "frictionless",
+                                                         "frictionless-e05"].index(k.split(":")[1])))
+    fig, ax = plt.subplots(figsize=(8.5, 4.2))
+    x = np.arange(len(keys))
+    w = 0.27
+    ax.bar(x - w, [rr[k]["paper_collisions"] or 0 for k in keys], w, color="0.75", label="paper")
+    ax.bar(x, [rr[k]["events"] for k in keys], w, yerr=[rr[k]["events_err"] for k in keys],
+           color="k", label="ours: (pair + plate + wall)/N  (collision events per grain)")
+    ax.bar(x + w, [rr[k]["participations"] for k in keys], w,
+           yerr=[rr[k]["participations_err"] for k in keys], color="C0",
+           label="ours: (2 pair + plate + wall)/N  (collisions a grain takes part in)")
+    ax.set_xticks(x)
+    ax.set_xticklabels([k.replace(":", "\n").replace("-e05", "\ne0=0.5") for k in keys], fontsize=8)
+    ax.set_ylabel("collisions per grain per cycle")
+    ax.set_title("Sec. IV C: (a) Gamma = 3.0, f* = 0.27; (b) Gamma = 3.0, f* = 0.44", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
+# =============================================================================================
+# Fig. 5
+# =============================================================================================
+FIG5_PHASES = (0.05, 0.15, 0.23, 0.30, 0.40, 0.60, 0.80)
+NU_T = 0.02   # T_g is shown (and its maximum taken) only where nu >= NU_T: in the layer, not
+              # in the dilute, hot vapour above it
+
+
+def analyse_fig5(runs: Dict[str, RunDir]) -> dict:
+    res = {"runs": {}}
+    for variant, run in runs.items():
+        ts = run.timeseries()
+        hydro = run.hydro()
+        ms = measure_stage(run)
+        name = run.stages()[ms].name
+        idx = stage_rows(ts, ms)
+        if len(idx) == 0:
+            continue
+        key = "plate_collisions_by_phase"
+        if key not in ts or not np.all(np.isfinite(ts[key][idx])):
+            key = "collisions_by_phase"
+        rates = ts[key][idx]
+        mean_rate = rates.mean(axis=0)
+        ft50 = impact_from_rate(mean_rate, 0.5)
+        ft10 = impact_from_rate(mean_rate, 0.1)
+        per = np.array([impact_from_rate(r, 0.5) for r in rates])
+        per = per[np.isfinite(per)]
+        dev = ((per - ft50 + 0.5) % 1.0) - 0.5 if finite(ft50) else per
+        _, sem, sd = mean_sem(dev)
+        n_bins = rates.shape[1]
+        N = float(run.config["system"]["N"])
+        r = {"impact_ft": ft50, "impact_ft10": ft10, "impact_sem": sem, "impact_sd": sd,
+             "bin_width": 1.0 / n_bins, "rate_source": key, "cycles": int(len(idx)),
+             "rate": (mean_rate / N).tolist(),
+             "ft_bins": (((np.arange(n_bins) + 0.5) / n_bins + 0.25) % 1.0).tolist(),
+             "collisions_per_grain": float(np.mean(ts["collisions_per_grain"][idx])),
+             "events_per_grain": float(np.mean((ts["pair_collisions"][idx]
+                                                + ts["plate_collisions"][idx]
+                                                + ts["wall_collisions"][idx]) / N)),
+             "ratio": float(np.mean(ts["rot_trans_ratio"][idx])), "stage": name}
+        h = hydro.get(name)
+        if h is not None and h.nu.size:
+            filled = h.filled_phases()
+            nu = h.nu[filled]
+            r["nu_max"] = float(np.mean(nu.max(axis=1)))
+            # Layer thickness: nu-weighted rms spread of z, averaged over the phases.
+            zz = h.z[None, :]
+            wsum = nu.sum(axis=1)
+            zm = (nu * zz).sum(axis=1) / wsum
+            r["thickness"] = float(np.mean(np.sqrt((nu * (zz - zm[:, None]) ** 2).sum(axis=1) / wsum)))
+            r["T_max"] = float(np.max(np.where(h.nu >= NU_T, h.T, 0.0)) * 50)
+            r["samples"] = int(h.samples)
+        res["runs"][variant] = r
+    return res
+
+
+def plot_fig5(runs: Dict[str, RunDir], res: dict, path: str, path_rate: str) -> List[str]:
+    written = []
+    order = [v for v in ("frictionless", "frictional") if v in res.get("runs", {})]
+    if not order:
+        return written
+    ncol = len(FIG5_PHASES)
+    fig, axes = plt.subplots(len(order), ncol, figsize=(2.2 * ncol + 0.8, 2.7 * len(order) + 0.6),
+                             squeeze=False, sharex=True)
+    for row, variant in enumerate(order):
+        run = runs[variant]
+        r = res["runs"][variant]
+        h = run.hydro().get(r["stage"])
+        if h is None:
+            continue
+        stage = run.stages()[measure_stage(run)]
+        occ = np.flatnonzero(h.nu.max(axis=0) > 1e-3)
+        zmax = float(h.z[occ[-1]] + 2) if len(occ) else float(h.z[-1])
+        for col, ftw in enumerate(FIG5_PHASES):
+            ax = axes[row, col]
+            p = int(np.argmin(np.abs(((h.ft - ftw + 0.5) % 1) - 0.5)))
+            ax.axvspan(0, stage.A * (1 - math.cos(2 * math.pi * h.ft[p])), color="0.88", lw=0)
+            ax.plot(h.z, h.nu[p], "-", color="k", lw=1.1)
+            ax.set_ylim(0, 0.75)
+            ax.set_xlim(0, zmax)
+            t = ax.twinx()
+            t.plot(h.z, np.where(h.nu[p] >= NU_T, 50 * h.T[p], np.nan), "--", color="C3", lw=1)
+            t.set_ylim(0, max(1.0, r.get("T_max", 1.0)) * 1.05)
+            t.tick_params(labelsize=6, colors="C3")
+            ax.tick_params(labelsize=7)
+            ax.set_title(f"({'a' if variant == 'frictionless' else 'b'}) ft = {h.ft[p]:.2f}",
+                         fontsize=8)
+            if col == 0:
+                ax.set_ylabel(rf"{variant}: $\nu$", fontsize=8)
+            if row == len(order) - 1:
+                ax.set_xlabel(r"$z/\sigma$", fontsize=8)
+    fig.suptitle(r"Fig. 5: volume fraction $\nu$ (solid) and $T_g$ in units of $g\sigma/50$ "
+                 r"(dashed, red axis, where $\nu \geq$ " + f"{NU_T:g}) vs height above the plate's "
+                 "lowest point; grey: below the plate", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    written.append(path)
+    fig, ax = plt.subplots(figsize=(6.5, 3.8))
+    for variant, color in (("frictionless", "C0"), ("frictional", "k")):
+        r = res["runs"].get(variant)
+        if not r:
+            continue
+        ft = np.array(r["ft_bins"])
+        o = np.argsort(ft)
+        ax.plot(ft[o], np.array(r["rate"])[o], "o-", ms=3, color=color, lw=1, label=variant)
+        if finite(r["impact_ft"]):
+            ax.axvline(r["impact_ft"], color=color, ls="--", lw=0.8)
+    ax.set_xlabel(r"$ft$ ($ft = 0$: plate at its lowest point)")
+    ax.set_ylabel("plate collisions per grain per bin")
+    ax.set_title("impact: where the plate collision rate rises after the flight (dashed: "
+                 "half-maximum crossing)", fontsize=8.5)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path_rate, dpi=DPI)
+    plt.close(fig)
+    written.append(path_rate)
+    return written
+
+
+# =============================================================================================
+# Figs. 3 and 4 (full mode)
+# =============================================================================================
+def pattern_summary(run: RunDir, stage: Optional[int] = None) -> dict:
+    st = run.strobe()
+    if st is None or len(st) == 0:
+        return {}
+    idx = st.of_stage(stage) if stage is not None else np.arange(len(st))
+    idx = idx[1:] if stage is not None and len(idx) > 1 else idx
+    if len(idx) == 0:
+        return {}
+    half = idx[len(idx) // 2:]
+    counts = Counter(PATTERN_LABELS.get(int(p), "?") for p in st["pattern"][idx])
+    late = Counter(PATTERN_LABELS.get(int(p), "?") for p in st["pattern"][half])
+    # First time after which most of the next 5 frames are not squares (Fig. 3: ~20 cycles).
+    pat = st["pattern"][idx].astype(int)
+    t_lost = nan()
+    for j in range(len(pat) if len(pat) and pat[0] == 2 else 0):  # only when t = 0 had squares
+        w = pat[j:j + 5]
+        if len(w) >= 3 and np.mean(w != 2) > 0.5:
+            t_lost = float(st["cycle"][idx[j]] - st["cycle"][idx[0]])
+            break
+    return {"frames": int(len(idx)), "labels": dict(counts), "labels_late": dict(late),
+            "t_not_squares": t_lost,
+            "majority_late": late.most_common(1)[0][0] if late else "",
+            "psi2": float(np.mean(st["psi2"][half])), "psi4": float(np.mean(st["psi4"][half])),
+            "psi6": float(np.mean(st["psi6"][half])),
+            "contrast": float(np.mean(st["contrast"][half])),
+            "pattern_wavelength": float(np.mean(st["pattern_wavelength"][half]))}
+
+
+def stripe_oscillation(run: RunDir, stage: int) -> dict:
+    """Fig. 4(b): the period of the stripes' oscillation about their mean position, from the
+    phase of the dominant 2D mode of the column density (strobed at f/2)."""
+    st = run.strobe()
+    if st is None or st.column_density is None:
+        return {}
+    idx = st.of_stage(stage)[1:]
+    if len(idx) < 16:
+        return {}
+    cd = st.column_density[idx].astype(float)
+    cd -= cd.mean(axis=(1, 2), keepdims=True)
+    F = np.fft.rfft2(cd)
+    half = len(idx) // 2
+    P = (np.abs(F[half:]) ** 2).sum(axis=0)
+    Lx, Ly = float(run.config["system"]["Lx"]), float(run.config["system"]["Ly"])
+    ny = cd.shape[1]
+    my = np.fft.fftfreq(ny, d=1.0 / ny)[:, None]
+    mx = np.arange(P.shape[1])[None, :]
+    kk = 2 * math.pi * np.hypot(mx / Lx, my / Ly)
+    P[(kk == 0) | (kk > 2 * math.pi / 5.0)] = 0   # pattern modes only: wavelength > 5 sigma
+    ky, kx = np.unravel_index(int(np.argmax(P)), P.shape)
+    phi = np.unwrap(np.angle(F[:, ky, kx]))[half:]
+    t = st["cycle"][idx][half:]
+    if len(phi) < 8:
+        return {}
+    mky = ky if ky <= ny // 2 else ky - ny
+    k = 2 * math.pi * math.hypot(kx / Lx, mky / Ly)
+    x = -phi / k
+    x = x - np.polyval(np.polyfit(t, x, 1), t)   # remove a steady drift
+    spec = np.abs(np.fft.rfft(x * np.hanning(len(x)))) ** 2
+    freqs = np.fft.rfftfreq(len(x), d=float(np.median(np.diff(t))))
+    spec[0] = 0
+    j = int(np.argmax(spec))
+    return {"period_T": float(1 / freqs[j]) if freqs[j] > 0 else nan(),
+            "rms_displacement": float(np.std(x)), "mode": [int(kx), int(mky)],
+            "wavelength": 2 * math.pi / k, "frames": int(len(x))}
+
+
+def snapshot_grid(rows: List[Tuple[str, RunDir, List[Tuple[str, int]]]], path: str, title: str) -> bool:
+    """rows: (label, run, [(panel title, frame index), ...])."""
+    rows = [r for r in rows if r[2]]
+    if not rows:
+        return False
+    ncol = max(len(r[2]) for r in rows)
+    fig, axes = plt.subplots(len(rows), ncol, figsize=(2.3 * ncol, 2.4 * len(rows) + 0.5),
+                             squeeze=False)
+    for i, (label, run, panels) in enumerate(rows):
+        st = run.strobe()
+        Lx, Ly = float(run.config["system"]["Lx"]), float(run.config["system"]["Ly"])
+        for j in range(ncol):
+            ax = axes[i, j]
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if j >= len(panels):
+                ax.set_visible(False)
+                continue
+            ptitle, f = panels[j]
+            ax.imshow(st.column_density[f], cmap="gray", origin="lower", extent=[0, Lx, 0, Ly],
+                      interpolation="nearest")
+            lab = PATTERN_LABELS.get(int(st["pattern"][f]), "?")
+            ax.set_title(f"{ptitle}\n[{lab}, psi4 {st['psi4'][f]:.2f}]", fontsize=7)
+            if j == 0:
+                ax.set_ylabel(label, fontsize=8)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
+def frames_at(run: RunDir, stage: int, times: Sequence[int], t0: int) -> List[Tuple[str, int]]:
+    st = run.strobe()
+    if st is None or st.column_density is None:
+        return []
+    idx = st.of_stage(stage)
+    if len(idx) == 0:
+        return []
+    out = []
+    cyc = st["cycle"][idx] - t0
+    for t in times:
+        j = int(np.argmin(np.abs(cyc - t)))
+        if abs(cyc[j] - t) <= 2 and (not out or out[-1][1] != idx[j]):
+            out.append((f"t = {int(cyc[j])}T", int(idx[j])))
+    return out
+
+
+def analyse_fig3(runs: Dict[str, RunDir]) -> dict:
+    res = {}
+    for variant, run in runs.items():
+        res[variant] = pattern_summary(run, run.stages()[-1].index)
+    return res
+
+
+def analyse_fig4(runs: Dict[str, RunDir]) -> dict:
+    res = {}
+    for variant, run in runs.items():
+        s = run.stages()[-1].index
+        res[variant] = pattern_summary(run, s)
+        res[variant]["before"] = pattern_summary(run, run.stages()[0].index)
+        if variant == "b":
+            res[variant]["oscillation"] = stripe_oscillation(run, s)
+    return res
+
+
+# =============================================================================================
+# The report
+# =============================================================================================
+def fmt(x, nd=3, err=None) -> str:
+    if not finite(x):
+        return "—"
+    if abs(x) < 1e-12:
+        return "0"
+    s = f"{x:.{nd}g}" if abs(x) >= 1e-3 or x == 0 else f"{x:.2e}"
+    if finite(err):
+        s += f" ± {err:.{max(1, nd - 1)}g}"
+    return s
+
+
+def fnum(x, digits=2) -> str:
+    return f"{x:.{digits}f}" if finite(x) else "—"
+
+
+class Report:
+    def __init__(self):
+        self.lines: List[str] = []
+        self.comparisons: List[dict] = []
+        self.disagree: List[str] = []
+
+    def add(self, *lines: str) -> None:
+        self.lines.extend(lines)
+
+    def compare(self, what: str, paper: str, ours: str, agree: Optional[bool], note: str = "",
+                tol: str = "") -> None:
+        self.comparisons.append({"what": what, "paper": paper, "ours": ours, "agree": agree,
+                                 "note": note, "tol": tol})
+        if agree is False:
+            self.disagree.append(f"{what}: paper {paper}, ours {ours}" + (f" — {note}" if note else ""))
+
+
+def within(ours: float, paper: float, rel: float, err: float = 0.0) -> Optional[bool]:
+    if not finite(ours) or not finite(paper):
+        return None
+    return abs(ours - paper) <= rel * abs(paper) + (2 * err if finite(err) else 0.0)
+
+
+def pipeline_wall_text(pipe: "Pipeline", wall: float) -> str:
+    """This invocation's wall time, and that of the invocations that ran oscillon processes."""
+    hist = [h for h in pipe.timings.get("_pipeline", []) if h.get("processes")]
+    this = f"Wall time of this invocation of the pipeline: {wall:.0f} s ({wall / 60:.1f} min)"
+    if pipe.started:
+        return this + (f", which started {pipe.started} oscillon processes (runs finished in an "
+                       "earlier invocation are skipped and not counted).")
+    if hist:
+        h = hist[-1]
+        return (this + f", starting no run (all were there). The last invocation that ran "
+                f"oscillon ({h['ended']}, {h['processes']} processes) took {h['wall_s']:.0f} s "
+                f"({h['wall_s'] / 60:.1f} min); all invocations together "
+                f"{sum(x['wall_s'] for x in hist):.0f} s.")
+    return this + "."
+
+
+def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs: Dict[str, str],
+                 report_path: str, pipeline_wall: float, facts: List[dict]) -> str:
+    R = Report()
+    rel = lambda p: os.path.relpath(p, os.path.dirname(report_path))
+    title = ("Reproduction of every figure and number of " + PAPER) if mode == "full" else \
+        ("Quick reproduction (reduced sizes and durations) of " + PAPER)
+    versions = sorted({i["version"] for i in results["info"].values() if i})
+    R.add(f"# {title}", "",
+          f"Generated by `python/paper.py {mode}` on "
+          f"{datetime.datetime.now().strftime('%Y-%m-%d %H:%M')} with oscillon "
+          f"{', '.join(versions) or '?'}; {os.cpu_count()} CPU cores, at most {pipe.jobs} runs at a "
+          f"time. {pipeline_wall_text(pipe, pipeline_wall)} The paper: `/work/shared/paper/` "
+          f"(Moon, Swift & Swinney 2004). Units: σ = m = g = 1.", "")
+    if mode == "quick":
+        R.add("**Quick mode.** Every system is reduced — boxes of 60σ × 10σ instead of 200σ × 10σ "
+              "(Figs. 1, 2) and 20σ × 20σ instead of 100σ × 100σ (Sec. IV C), each with the "
+              "paper's layer depth; Fig. 5 in the paper's box, with 20 instead of 100 measured "
+              "cycles; Γ steps of 0.3 instead of "
+              "0.1 over 3.3 → 2.4 → 3.3 (frictional) and 2.7 → 1.8 → 2.7 (frictionless) instead of "
+              "3.5 → 2.1 → 3.5 and 2.8 → 1.5 → 2.8; 20 instead of 60 cycles per Γ, averages over 5 "
+              "instead of 10 strobed frames; 10–40 measured cycles — with the paper's material "
+              "and drive parameters. The numbers in the tables are therefore indicative, not "
+              "asserted; what the quick mode asserts are the facts at the end (checked by "
+              "`tests/e2e/test_paper_quick.sh`). Figs. 3 and 4 (181,390 and 65,500 grains) are "
+              "part of `make paper` only.", "",
+              "Why the quick ramps stop above the paper's lowest Γ: in this engine the frictional "
+              "quasi-2D layer at Γ ≤ 2.2 and the frictionless one at Γ = 1.5 rest on the plate "
+              "long enough to reach 10⁴–3·10⁴ collisions per grain per cycle and then stop with "
+              "oscillon's event pile-up error (inelastic collapse: 1 − e ∝ v^{3/4} does not "
+              "prevent infinitely many collisions in finite time of a grain coming to rest); seen "
+              "while sizing this mode (frictional 60σ box at Γ = 2.1, frictionless at Γ = 1.5 "
+              "with 2 of 3 seeds). `make paper` keeps the paper's ranges and reports such a "
+              "failure if it happens.", "")
+    states = {r.name: pipe.outcome.get(r.name, run_state(pipe.dir(r))) for r in runs}
+    bad = [n for n, s in states.items() if s != "finished"]
+    if bad:
+        R.add("**Not every run finished**: " + ", ".join(f"`{n}` ({states[n]}"
+                                                        + (f": {pipe.messages[n]}" if pipe.messages.get(n) else "") + ")"
+                                                        for n in bad)
+              + ". Their partial results (if any) are analysed below and marked.", "")
+
+    # ---------------- Fig. 1
+    f1 = results.get("fig1")
+    sec: List[str] = []
+    if f1 and f1["branches"]:
+        sec += ["## Fig. 1 — pattern amplitude vs Γ, onset Γ_c, hysteresis", ""]
+        if "fig1" in figs:
+            sec += [f"![Fig. 1]({rel(figs['fig1'])})", ""]
+        sec += [f"Amplitude of the most intense Fourier mode of the envelope (height where ν drops "
+                f"to 0.2, strobed at the plate's mid-position moving up, every second cycle: "
+                f"`strobe/amplitude`), mean ± sample std over the last {f1['n_frames']} f/2 frames "
+                f"of every Γ (the first cycles of each Γ are the wait for saturation).", "",
+                f"Rule for Γ_c: {RULE_GAMMA_C}.", ""]
+        for variant, b in sorted(f1["branches"].items()):
+            sec += [f"**{variant}** (a_flat = {fnum(b['a_flat'])}σ, threshold "
+                    f"{fnum(b['threshold'])}σ): Γ_c = {fnum(b['Gamma_c'])} ± {fnum(b['Gamma_c_err'], 2)}"
+                    f" (interp {fnum(b['Gamma_c_interp'])}){'; ' + b['bound'] if b['bound'] else ''}; "
+                    f"Γ_d = {fnum(b['Gamma_d'])}; hysteresis width {fnum(b['hysteresis'])} ± "
+                    f"{fnum(b['hysteresis_err'])}; mean relative std of the amplitude above onset "
+                    f"{fnum(b.get('rel_fluct', nan()))}, mean std of the wavelength "
+                    f"{fnum(b.get('lam_fluct', nan()))}σ.", "",
+                    "| Γ | branch | frames | amplitude / σ | wavelength / σ |", "|---|---|---|---|---|"]
+            for r in b["rows"]:
+                sec.append(f"| {r['Gamma']:g} | {'up' if r['dir'] > 0 else 'down'} | {r['frames']}"
+                           f"{'' if r['complete'] else ' (incomplete)'} | {r['amp']:.2f} ± "
+                           f"{r['amp_std']:.2f} | {r['lam']:.1f} ± {r['lam_std']:.1f} |")
+            sec.append("")
+        fr, fl = f1["branches"].get("frictional"), f1["branches"].get("frictionless")
+        for b, label, pv, ptxt in ((fr, "with friction", 2.5, "≈ 2.5"),
+                                   (fl, "without friction", 1.75, "≈ 1.75 (30% below 2.5)")):
+            if not b:
+                continue
+            if finite(b["Gamma_c"]):
+                R.compare(f"Γ_c {label}", ptxt, f"{fnum(b['Gamma_c'])} ± {fnum(b['Gamma_c_err'])}"
+                          f" (interp {fnum(b['Gamma_c_interp'])})",
+                          within(b["Gamma_c"], pv, 0.1, b["Gamma_c_err"]), tol="10% + 2×unc",
+                          note=b["bound"])
+            elif finite(b["Gamma_d"]):
+                R.compare(f"Γ_c {label}", ptxt, f"no increasing branch; Γ_d = {fnum(b['Gamma_d'])} "
+                          f"(decreasing branch: the lowest Γ with a pattern)",
+                          within(b["Gamma_d"], pv, 0.1, b["step"]), tol="10% + 2×step",
+                          note="estimated from the decreasing branch only")
+            else:
+                R.compare(f"Γ_c {label}", ptxt, "not measured", None,
+                          note="no Γ with and without a pattern in the run")
+        lam = [r["lam"] for b in (fr, fl) if b for r in b["rows"] if r["amp"] > b["threshold"]]
+        if lam:
+            R.compare("wavelength of the pattern at f* = 0.3", "≈ 20σ",
+                      f"{np.mean(lam):.1f}σ (mean over the patterned stages)",
+                      within(float(np.mean(lam)), 20.0, 0.15), tol="15%",
+                      note="discrete: L_x/m in the quasi-2D box")
+        if finite(f1["ratio"]):
+            R.compare("Γ_c(frictionless) / Γ_c(frictional)", "≈ 0.7", fmt(f1["ratio"], 3, f1["ratio_err"]),
+                      within(f1["ratio"], 0.7, 0.07, f1["ratio_err"]), tol="0.05 + 2×unc")
+        if fr and fl and finite(fr["Gamma_c_interp"]) and finite(fl["Gamma_c_interp"]):
+            ri = fl["Gamma_c_interp"] / fr["Gamma_c_interp"]
+            R.compare("Γ_c ratio from the interpolated crossings", "≈ 0.7", fmt(ri, 3),
+                      within(ri, 0.7, 0.07), tol="0.05")
+        for variant, b in sorted(f1["branches"].items()):
+            if finite(b["hysteresis"]):
+                h = b["hysteresis"]
+                R.compare(f"hysteresis width Γ_c − Γ_d ({variant})", "weakly hysteretic (small, > 0)",
+                          f"{fnum(h)} ± {fnum(b['hysteresis_err'])}",
+                          None if abs(h) < 1e-9 else h > 0,
+                          note="not resolved at this Γ step" if abs(h) < 1e-9 else "")
+        if f1["amp_ratio"]:
+            txt = ", ".join(f"ε = {k}: {v['ratio']:.2f}" for k, v in f1["amp_ratio"].items())
+            vals = [v["ratio"] for v in f1["amp_ratio"].values()]
+            R.compare("amplitude frictionless / frictional at equal (Γ−Γ_c)/Γ_c", "≈ 2",
+                      txt, bool(np.all(np.array(vals) > 1.5)) if vals else None,
+                      note="interpolated on the increasing branches", tol="> 1.5")
+        if fr and fl and finite(fr.get("rel_fluct", nan())) and finite(fl.get("rel_fluct", nan())):
+            R.compare("amplitude fluctuates more without friction", "yes",
+                      f"relative std {fl['rel_fluct']:.2f} (frictionless) vs {fr['rel_fluct']:.2f}",
+                      fl["rel_fluct"] > fr["rel_fluct"])
+    # ---------------- Fig. 2
+    f2 = results.get("fig2")
+    if f2:
+        b, a = f2.get("before") or {}, f2.get("after") or {}
+        sec += ["## Fig. 2 — space-time diagram, friction removed at t = 0", ""]
+        if "fig2" in figs:
+            sec += [f"![Fig. 2]({rel(figs['fig2'])})", ""]
+        sec += ["Peak wander: in every f/2-strobed frame the dominant Fourier mode m of the "
+                "y-averaged column density (`strobe/profile`) gives a phase φ, i.e. a peak position "
+                "x = −φ/k (k = 2πm/L_x); the rms of its change between consecutive frames is the "
+                "wander per frame (uncertainty rms/√(2n)); also the rms deviation of the "
+                "accumulated position from its mean. Before: the second half of the frictional "
+                f"stage (cycles {f2['cycles_before']}); after: the frictionless stage without its "
+                f"first frame (cycles {f2['cycles_after']}), relative to the switch at cycle "
+                f"{f2['switch_cycle']}. Without friction nothing exerts a horizontal force on the "
+                "layer (periodic box, frictionless plate), so the total horizontal momentum it has "
+                "at the switch is conserved and the whole layer, pattern included, translates at "
+                "constant speed (checked in a quick run: mean v_x = −0.0345√(gσ) from the switch on, "
+                "exactly the −0.46σ per frame of the measured mean step); the sd of the steps is "
+                "the wander with that drift removed, and the paper's statement (peaks fluctuate "
+                "around their average locations) is judged on it.", "",
+                "| | frames | mode m (λ/σ) | rms step / σ per frame | mean step (drift) / σ | sd of the steps (drift removed) / σ | rms deviation of the position / σ | envelope amplitude / σ |",
+                "|---|---|---|---|---|---|---|---|"]
+        for key, w in (("before (frictional)", b), ("after (frictionless, e0 = 0.5)", a)):
+            if w:
+                sec.append(f"| {key} | {w['steps'] + 1} | {w['m']} ({w['wavelength']:.1f}) | "
+                           f"{w['rms_step']:.3f} ± {w['rms_step_err']:.3f} | {w['mean_step']:+.3f} | "
+                           f"{w['sd_step']:.3f} ± {w['sd_step_err']:.3f} | {w['rms_dev']:.2f} | {w.get('env_amp', nan()):.2f} ± {w.get('env_amp_std', nan()):.2f} |")
+        sec.append("")
+        if finite(f2.get("ratio")):
+            sd_ratio = a["sd_step"] / b["sd_step"] if b.get("sd_step", 0) > 0 else nan()
+            drift = abs(a["mean_step"]) > 0.5 * a["rms_step"]
+            R.compare("peak wander after / before friction removal (per f/2 frame)",
+                      "> 1 (peaks fluctuate more around their average locations without friction)",
+                      f"rms step {fmt(f2['ratio'], 3, f2['ratio_err'])} ({fmt(a['rms_step'], 3)}σ vs "
+                      f"{fmt(b['rms_step'], 3)}σ); drift removed (sd of the steps): "
+                      f"{fmt(sd_ratio, 3)} ({fmt(a['sd_step'], 3)}σ vs {fmt(b['sd_step'], 3)}σ)",
+                      (sd_ratio > 1) if finite(sd_ratio) else (f2["ratio"] > 1),
+                      note=("judged on the drift-removed fluctuation; the frictionless layer "
+                            f"drifts steadily (mean step {a['mean_step']:+.2f}σ per frame: its "
+                            "conserved horizontal momentum)") if drift
+                      else "judged on the drift-removed fluctuation")
+        if b.get("env_amp") and a.get("env_amp"):
+            ra = a["env_amp"] / b["env_amp"]
+            R.compare("amplitude and wavelength kept nearly the same after the switch",
+                      "nearly the same", f"amplitude ×{ra:.2f}, wavelength {b['env_lam']:.1f}σ → "
+                      f"{a['env_lam']:.1f}σ", abs(ra - 1) < 0.25 and abs(a["env_lam"] / b["env_lam"] - 1) < 0.15,
+                      tol="amplitude ±25%, λ ±15%")
+    # ---------------- Sec. IV C
+    s4 = results.get("sec4c")
+    if s4 and s4["runs"]:
+        sec += ["## Sec. IV C — collisions per grain per cycle, E_rot/E_trans", ""]
+        if "sec4c" in figs:
+            sec += [f"![Sec. IV C]({rel(figs['sec4c'])})", ""]
+        sec += ["Two counts per cycle of the \"measure\" stage (mean ± standard error over its "
+                "cycles): `timeseries/collisions_per_grain` = (2 pair + plate + wall)/N, the "
+                "number of collisions a grain takes part in (every grain–grain collision counts "
+                "for both grains), and (pair + plate + wall)/N, collision events per grain. "
+                "E_rot/E_trans is `timeseries/rot_trans_ratio` (ratio of the sums over 20 samples "
+                "per cycle).", "",
+                "| condition | grains | cycles | paper | (2 pair + plate + wall)/N | (pair + plate + wall)/N | plate/N | E_rot/E_trans (paper) |",
+                "|---|---|---|---|---|---|---|---|"]
+        for k in sorted(s4["runs"]):
+            r = s4["runs"][k]
+            sec.append(f"| {r['condition']} | {r['variant']} | {r['cycles']} | {r['paper_collisions']} | "
+                       f"{fmt(r['participations'], 4, r['participations_err'])} | "
+                       f"{fmt(r['events'], 4, r['events_err'])} | {r['plate_per_grain']:.1f} | "
+                       f"{fmt(r['ratio'], 3, r['ratio_err'])} ({r['paper_ratio'] if r['paper_ratio'] else '—'}) |")
+        dv = s4["log_dev"]
+        closer = {"events": "(pair + plate + wall)/N, collision events per grain",
+                  "participations": "(2 pair + plate + wall)/N, collisions a grain takes part in"}
+        sec += ["", f"Mean |ln(ours/paper)| over the rows: {fnum(dv.get('participations'))} for "
+                f"(2 pair + plate + wall)/N, {fnum(dv.get('events'))} for (pair + plate + wall)/N. "
+                + (f"The paper's numbers are most likely **{closer[s4['closer']]}**." if s4["closer"] else ""), ""]
+        for k in sorted(s4["runs"]):
+            r = s4["runs"][k]
+            if r["paper_collisions"]:
+                R.compare(f"collisions per grain per cycle, {r['condition']}, {r['variant']}",
+                          f"{r['paper_collisions']}",
+                          f"{fmt(r['events'], 3, r['events_err'])} events, "
+                          f"{fmt(r['participations'], 3, r['participations_err'])} participations",
+                          within(r["events"], r["paper_collisions"], 0.15, r["events_err"]),
+                          note="compared as events per grain", tol="15% + 2×unc")
+            if r["paper_ratio"]:
+                R.compare(f"E_rot/E_trans, {r['condition']}, {r['variant']}", f"{r['paper_ratio']}",
+                          fmt(r["ratio"], 3, r["ratio_err"]),
+                          within(r["ratio"], r["paper_ratio"], 0.2, r["ratio_err"]), tol="20% + 2×unc")
+        rr = [r["ratio"] for r in s4["runs"].values() if r["variant"] == "frictional" and r["ratio"] > 0]
+        if rr:
+            R.compare("E_trans/E_rot of frictional grains (Sec. V)", "≈ 30 (\"typically 30 times smaller\")",
+                      ", ".join(f"{1 / x:.0f}" for x in rr), all(abs(1 / x / 30 - 1) <= 0.3 for x in rr),
+                      tol="30%")
+        for cond, ff in sorted(s4["friction_factor"].items()):
+            pf = {"a": 204 / 99, "b": 89 / 44}[cond]
+            R.compare(f"friction raises the collision rate ({cond}): frictional/frictionless at e0 = 0.7",
+                      f"{pf:.2f} (\"nearly doubles\")", fmt(ff["factor"], 3, ff["factor_err"]),
+                      within(ff["factor"], pf, 0.15, ff["factor_err"]), tol="15% + 2×unc")
+    # ---------------- Fig. 5
+    f5 = results.get("fig5")
+    if f5 and f5["runs"]:
+        sec += ["## Fig. 5 — shock wave: ν(z), T_g(z), impact phase", ""]
+        for key in ("fig5", "fig5_rate"):
+            if key in figs:
+                sec += [f"![{key}]({rel(figs[key])})", ""]
+        sec += ["`hydro/measure` (paper convention ft = 0 at the plate's lowest point). The impact "
+                "phase is the rule of `oscillon analyze` (`analysis::impact_phase_from_rate`) on "
+                "the mean over the measured cycles of `timeseries/plate_collisions_by_phase` "
+                "(bins are fractions of the cycle from phase 0, converted to ft = (x + 1/4) mod 1): "
+                "the upward crossing of half the maximum rate after the flight, interpolated; "
+                "\"10%\" is the same at a tenth of the maximum (where the rise begins). "
+                "Uncertainty: the standard error of the per-cycle values (bin width 1/"
+                f"{round(1 / next(iter(f5['runs'].values()))['bin_width'])}).", "",
+                "| grains | cycles | impact ft (½ max) | impact ft (10%) | per-cycle sd | mean max_z ν | thickness / σ | max T_g / (gσ/50) where ν ≥ 0.02 | collisions per grain (2p+w+s)/N, (p+w+s)/N |",
+                "|---|---|---|---|---|---|---|---|---|"]
+        for v in ("frictionless", "frictional"):
+            r = f5["runs"].get(v)
+            if r:
+                sec.append(f"| {v} | {r['cycles']} | {fmt(r['impact_ft'], 3, r['impact_sem'])} | {fmt(r['impact_ft10'], 3)} | "
+                           f"{fmt(r['impact_sd'], 2)} | {fmt(r.get('nu_max', nan()), 3)} | "
+                           f"{fmt(r.get('thickness', nan()), 3)} | {fmt(r.get('T_max', nan()), 3)} | "
+                           f"{r['collisions_per_grain']:.0f}, {r['events_per_grain']:.0f} |")
+        sec.append("")
+        for v, pv in (("frictionless", 0.15), ("frictional", 0.23)):
+            r = f5["runs"].get(v)
+            if r:
+                err = math.hypot(r["impact_sem"] if finite(r["impact_sem"]) else 0, r["bin_width"] / 2)
+                R.compare(f"impact phase ft, {v}", f"≈ {pv}", fmt(r["impact_ft"], 3, err)
+                          + f" (10%: {fmt(r['impact_ft10'], 3)})",
+                          within(r["impact_ft"], pv, 0, 0.02 / 2 + err), tol="0.02 + 2×unc")
+        fr, fl = f5["runs"].get("frictional"), f5["runs"].get("frictionless")
+        if fr and fl:
+            R.compare("frictional layer strikes the plate later", "yes (0.23 vs 0.15)",
+                      f"{fmt(fr['impact_ft'], 3)} vs {fmt(fl['impact_ft'], 3)}",
+                      fr["impact_ft"] > fl["impact_ft"] if finite(fr["impact_ft"]) and finite(fl["impact_ft"]) else None)
+            R.compare("frictional layer undergoes more collisions", "yes",
+                      f"{fr['events_per_grain']:.0f} vs {fl['events_per_grain']:.0f} events per grain per cycle",
+                      fr["events_per_grain"] > fl["events_per_grain"])
+            if "nu_max" in fr and "nu_max" in fl:
+                R.compare("frictional layer more compact", "yes",
+                          f"mean max ν {fr['nu_max']:.3f} vs {fl['nu_max']:.3f}; thickness "
+                          f"{fr['thickness']:.2f}σ vs {fl['thickness']:.2f}σ",
+                          fr["nu_max"] > fl["nu_max"] and fr["thickness"] < fl["thickness"])
+    # ---------------- Figs. 3, 4
+    for key, label, paper_text in (
+            ("fig3", "Fig. 3 — square pattern, plate friction removed (181,390 grains)",
+             {"a": "squares persist", "b": "disordered within ~20 cycles", "c": "disordered"}),
+            ("fig4", "Fig. 4 — frictionless grains in 100σ × 100σ (65,500 grains)",
+             {"a": "unstable stripelike structure", "b": "stripes, oscillating (period ≈ 40T)",
+              "c": "irregularly moving peaks, sometimes stripelike or cellular"})):
+        f = results.get(key)
+        if not f:
+            continue
+        sec += [f"## {label}", ""]
+        if key in figs:
+            sec += [f"![{key}]({rel(figs[key])})", ""]
+        sec += ["Pattern labels of the f/2-strobed column density (`strobe/pattern`; counts over "
+                "the stage after t = 0, and over its second half), mean ψ2, ψ4, ψ6 and contrast "
+                "over the second half.", "",
+                "| case | paper | labels (all) | labels (2nd half) | ψ2 | ψ4 | ψ6 | contrast | λ / σ |",
+                "|---|---|---|---|---|---|---|---|---|"]
+        for v in sorted(f):
+            p = f[v]
+            if not p:
+                continue
+            lab = lambda c: ", ".join(f"{k} {n}" for k, n in sorted(c.items(), key=lambda kv: -kv[1]))
+            sec.append(f"| {v} | {paper_text.get(v, 'stable squares (t < 0)')} | {lab(p['labels'])} | "
+                       f"{lab(p['labels_late'])} | {p['psi2']:.2f} | {p['psi4']:.2f} | {p['psi6']:.2f} | "
+                       f"{p['contrast']:.1f} | {p['pattern_wavelength']:.1f} |")
+            expect = {"fig3": {"squares": "squares", "a": "squares", "b": "disordered", "c": "disordered"},
+                      "fig4": {"a": "stripes", "b": "stripes"}}[key].get(v)
+            if expect:
+                R.compare(f"{key} ({v}): majority pattern label in the second half",
+                          paper_text.get(v, "squares"), p["majority_late"], p["majority_late"] == expect)
+            if key == "fig3" and v in ("b", "c"):
+                R.compare(f"fig3 ({v}): cycles until the squares are lost", "≈ 20",
+                          fnum(p.get("t_not_squares", nan()), 0), within(p.get("t_not_squares", nan()), 20, 0.5),
+                          tol="50%", note="first frame after which most of the next 5 are not squares")
+        osc = (f.get("b") or {}).get("oscillation")
+        if osc and finite(osc.get("period_T")):
+            sec += ["", f"Fig. 4(b): the dominant mode's position (drift removed) oscillates with "
+                    f"period {osc['period_T']:.0f}T (rms {osc['rms_displacement']:.2f}σ, "
+                    f"{osc['frames']} frames, λ = {osc['wavelength']:.1f}σ)."]
+            R.compare("Fig. 4(b) stripe oscillation period", "≈ 40T", f"{osc['period_T']:.0f}T",
+                      within(osc["period_T"], 40, 0.25), tol="25%")
+        sec.append("")
+
+    # ---------------- assemble
+    R.add("## Paper vs ours", "",
+          "| quantity | paper | ours | agrees? | tolerance / note |", "|---|---|---|---|---|")
+    for c in R.comparisons:
+        ag = {True: "yes", False: "**no**", None: "n/a"}[c["agree"]]
+        R.add(f"| {c['what']} | {c['paper']} | {c['ours']} | {ag} | "
+              f"{'; '.join(x for x in (c['tol'], c['note']) if x)} |")
+    R.add("")
+    R.add("### Where ours disagrees with the paper", "")
+    if R.disagree:
+        R.add(*[f"* {d}" for d in R.disagree])
+    else:
+        R.add("* nothing in the table above (see the notes for what could not be compared)")
+    if pipe.messages:
+        R.add(*[f"* run `{n}` did not finish: {m}" for n, m in pipe.messages.items()])
+    R.add("")
+    R.add(*sec)
+    # Runs table.
+    R.add("## Runs", "",
+          "Wall time: measured around each `oscillon` process by the pipeline (summed over "
+          "sessions when a run was resumed; from `timings.json`); collisions/s: all collisions "
+          "of the time series (pair + plate + wall) divided by that wall time.", "",
+          "| run | what | run file and overrides | N | box | H/σ | cycles | state | wall / s | collisions | collisions/s |",
+          "|---|---|---|---|---|---|---|---|---|---|---|")
+    tot_wall = 0.0
+    for r in runs:
+        info = results["info"].get(r.name) or {}
+        tim = pipe.timings.get(r.name, {}).get("sessions", [])
+        wall = sum(s["wall_s"] for s in tim) if tim else nan()
+        tot_wall += wall if finite(wall) else 0
+        coll = info.get("collisions", nan())
+        rate = coll / wall if finite(coll) and finite(wall) and wall > 0 else nan()
+        sets = " ".join(f"`{s}`" for s in r.sets) + (f" (initial state: `{r.start_from}`)" if r.start_from else "")
+        R.add(f"| `{r.name}` | {r.what} | `{r.file}` {sets} | {info.get('N', '—')} | "
+              f"{fnum(info.get('Lx', nan()), 0)}×{fnum(info.get('Ly', nan()), 0)} | {fnum(info.get('H', nan()))} | "
+              f"{info.get('cycles_done', '—')}/{info.get('cycles', '—')} | {states[r.name]} | "
+              f"{fnum(wall, 1)} | {fmt(coll, 3)} | {fmt(rate, 3)} |")
+    R.add("", f"Sum of the runs' wall times: {tot_wall:.0f} s ({tot_wall / 3600:.2f} h of one core "
+          f"each, run {pipe.jobs} at a time).", "")
+    if facts:
+        R.add("## Facts asserted by the quick mode", "",
+              "Checked by `tests/e2e/test_paper_quick.sh` (from `summary.json`). Fact (b) is the "
+              "onset comparison itself, not a weaker substitute: while sizing this mode the two "
+              "quick Fig. 1 runs were repeated with seeds 1–8 and the rule gave Γ_c = 2.7 (7 "
+              "seeds) or 3.0 (1 seed) with friction and 2.1 (all 8) without, the frictional "
+              "layer flat at Γ = 2.4 on the increasing branch every time (interpolated "
+              "crossings 2.50–2.72 and 1.85–1.95). Fact (a) is a factor ≈ 2.3 with small "
+              "cycle-to-cycle scatter (±1%).", "")
+        for f in facts:
+            R.add(f"* **({f['id']}) {'PASS' if f['ok'] else 'FAIL'}** — {f['text']}: {f['detail']}")
+        R.add("")
+    R.add("## How this was made", "",
+          f"`make paper{'-quick' if mode == 'quick' else ''}` → `python/paper.py {mode}`; the run "
+          "list, the analysis rules and the tolerances are in that file; see `paper/README.md`.")
+    text = "\n".join(R.lines) + "\n"
+    results["comparisons"] = R.comparisons
+    results["disagreements"] = R.disagree
+    return text
+
+
+# =============================================================================================
+# Quick-mode facts
+# =============================================================================================
+def quick_facts(results: dict, runs: List[Run], pipe: Pipeline, files: List[str]) -> List[dict]:
+    facts = []
+    s4 = results.get("sec4c") or {}
+    ff = s4.get("friction_factor", {})
+    ok = bool(ff) and all(v["frictional"] > v["frictionless"] for v in ff.values())
+    facts.append({"id": "a", "ok": ok,
+                  "text": "friction raises the collision rate per grain per cycle "
+                          "(frictional > frictionless at e0 = 0.7)",
+                  "detail": "; ".join(f"({c}) {v['frictional']:.1f} vs {v['frictionless']:.1f} "
+                                      f"events per grain per cycle" for c, v in sorted(ff.items()))
+                  or "no Sec. IV C results"})
+    f1 = results.get("fig1") or {}
+    br = f1.get("branches", {})
+    fr, fl = br.get("frictional", {}), br.get("frictionless", {})
+    gfr, gfl = fr.get("Gamma_c", nan()), fl.get("Gamma_c", nan())
+    ok = finite(gfr) and finite(gfl) and gfl < gfr and not fr.get("bound")
+    facts.append({"id": "b", "ok": bool(ok),
+                  "text": "the frictionless pattern onset Gamma_c is below the frictional one "
+                          "(increasing branches, rule of the Fig. 1 section)",
+                  "detail": f"Gamma_c = {fnum(gfl)} (frictionless) vs {fnum(gfr)} (frictional)"
+                            + (f"; {fr['bound']}" if fr.get("bound") else "")})
+    states = {r.name: pipe.outcome.get(r.name, run_state(pipe.dir(r))) for r in runs}
+    missing = [f for f in files if not (os.path.isfile(f) and os.path.getsize(f) > 0)]
+    notdone = [n for n, s in states.items() if s != "finished"]
+    facts.append({"id": "c", "ok": not notdone and not missing,
+                  "text": "every run finished and the report and figures exist",
+                  "detail": (f"{len(runs)} runs finished" if not notdone else
+                             "not finished: " + ", ".join(f"{n} ({states[n]})" for n in notdone))
+                  + ("" if not missing else "; missing: " + ", ".join(missing))
+                  + f"; {len(files)} files"})
+    return facts
+
+
+# =============================================================================================
+# Main
+# =============================================================================================
+def analyse(runs: List[Run], pipe: Pipeline, mode: str, fig_dir: str) -> Tuple[dict, Dict[str, str]]:
+    results = {"info": {}}
+    dirs: Dict[str, Dict[str, RunDir]] = {}
+    for r in runs:
+        d = pipe.dir(r)
+        if run_state(d) == "absent" or not os.path.exists(os.path.join(d, "config.json")):
+            results["info"][r.name] = {}
+            continue
+        try:
+            rd = RunDir(d)
+            ts = rd.timeseries()
+            results["info"][r.name] = run_info(rd, ts)
+            if ts:
+                dirs.setdefault(r.role, {})[r.variant or r.name] = rd
+        except Exception as exc:  # a damaged or locked results file: report, go on
+            log(f"note   {r.name}: cannot read its results ({exc})")
+            results["info"][r.name] = {}
+    os.makedirs(fig_dir, exist_ok=True)
+    figs: Dict[str, str] = {}
+
+    def step(name, fn):
+        try:
+            fn()
+        except Exception as exc:  # one analysis failing must not lose the report
+            import traceback
+            traceback.print_exc()
+            log(f"note   analysis of {name} failed: {exc}")
+            results.setdefault("analysis_errors", {})[name] = str(exc)
+
+    def do_fig1():
+        results["fig1"] = analyse_fig1(dirs["fig1"], mode)
+        p = os.path.join(fig_dir, "fig1_amplitude_vs_gamma.png")
+        if plot_fig1(results["fig1"], p):
+            figs["fig1"] = p
+
+    def do_fig2():
+        run = dirs["fig2"]["fig2"]
+        results["fig2"] = analyse_fig2(run)
+        p = os.path.join(fig_dir, "fig2_spacetime.png")
+        if results["fig2"] and plot_fig2(run, results["fig2"], p):
+            figs["fig2"] = p
+
+    def do_sec4c():
+        results["sec4c"] = analyse_sec4c(dirs["sec4c"])
+        p = os.path.join(fig_dir, "sec4c_collisions.png")
+        if plot_sec4c(results["sec4c"], p):
+            figs["sec4c"] = p
+
+    def do_fig5():
+        results["fig5"] = analyse_fig5(dirs["fig5"])
+        w = plot_fig5(dirs["fig5"], results["fig5"], os.path.join(fig_dir, "fig5_hydro.png"),
+                      os.path.join(fig_dir, "fig5_impact_rate.png"))
+        for p in w:
+            figs["fig5" if p.endswith("hydro.png") else "fig5_rate"] = p
+
+    def do_fig3():
+        rr = dirs["fig3"]
+        results["fig3"] = analyse_fig3(rr)
+        rows = []
+        sq = rr.get("squares")
+        if sq is not None:
+            s0 = sq.stages()[0]
+            rows.append(("t < 0: squares", sq, frames_at(sq, s0.index, (20, 50, s0.cycles - 2), 0)))
+        for v in ("a", "b", "c"):
+            if v in rr:
+                s = rr[v].stages()[-1]
+                rows.append((f"({v})", rr[v], frames_at(rr[v], s.index, (0, 10, 20, 40, s.cycles - 2),
+                                                        s.first_cycle)))
+        p = os.path.join(fig_dir, "fig3_column_density.png")
+        if snapshot_grid(rows, p, "Fig. 3: column density (white = more grains); t = 0: (b) mu_w = 0, "
+                         "(c) mu_w = 0 and e0_w = 0.5, (a) unchanged"):
+            figs["fig3"] = p
+
+    def do_fig4():
+        rr = dirs["fig4"]
+        results["fig4"] = analyse_fig4(rr)
+        rows = []
+        for v in ("a", "b", "c"):
+            if v in rr:
+                s = rr[v].stages()[-1]
+                rows.append((f"({v})", rr[v], frames_at(rr[v], s.index, (0, 20, 60, 100, 160, 198),
+                                                        s.first_cycle)))
+        p = os.path.join(fig_dir, "fig4_column_density.png")
+        if snapshot_grid(rows, p, "Fig. 4: frictionless grains, column density after the switch at t = 0"):
+            figs["fig4"] = p
+
+    for name, fn in (("fig1", do_fig1), ("fig2", do_fig2), ("sec4c", do_sec4c), ("fig5", do_fig5),
+                     ("fig3", do_fig3), ("fig4", do_fig4)):
+        if name in dirs:
+            step(name, fn)
+    return results, figs
+
+
+def jsonable(o):
+    if isinstance(o, dict):
+        return {str(k): jsonable(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [jsonable(v) for v in o]
+    if isinstance(o, (np.floating, float)):
+        return float(o) if math.isfinite(float(o)) else None
+    if isinstance(o, (np.integer,)):
+        return int(o)
+    if isinstance(o, np.bool_):
+        return bool(o)
+    return o
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog=__doc__.split("\n\n", 2)[2])
+    ap.add_argument("mode", choices=sorted(MODES))
+    ap.add_argument("-j", "--jobs", type=int, default=2, help="oscillon processes at a time (2)")
+    ap.add_argument("--out", help="output directory: the runs, and then the report, the figures "
+                                  "and summary.json too (default: runs in paper/out/<mode>/, "
+                                  "report and figures in paper/)")
+    ap.add_argument("--binary", default=os.path.join(ROOT, "build", "oscillon"),
+                    help="the oscillon binary (default build/oscillon)")
+    ap.add_argument("--no-run", action="store_true",
+                    help="start no run: only analyse what the run directories hold and write "
+                         "the report (e.g. while `full` is still in progress elsewhere)")
+    a = ap.parse_args(argv)
+    t_start = time.monotonic()
+    mode = a.mode
+    runs = MODES[mode]()
+    suffix = "" if mode == "full" else "-quick"
+    if a.out:
+        out = os.path.abspath(a.out)
+        report_path = os.path.join(out, f"REPORT{suffix}.md")
+        fig_dir = os.path.join(out, f"figures{suffix}")
+    else:
+        out = os.path.join(ROOT, "paper", "out", mode)
+        report_path = os.path.join(ROOT, "paper", f"REPORT{suffix}.md")
+        fig_dir = os.path.join(ROOT, "paper", f"figures{suffix}")
+    binary = os.path.abspath(a.binary)
+    if not a.no_run and not os.access(binary, os.X_OK):
+        print(f"paper.py: the oscillon binary {binary} is missing (make build)", file=sys.stderr)
+        return 1
+    os.makedirs(out, exist_ok=True)
+    if not a.no_run:  # --no-run only reads the run directories: it may run beside a pipeline
+        lock = open(os.path.join(out, ".lock"), "w")
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            print(f"paper.py: another pipeline is working in {out} (use --no-run to only "
+                  f"rewrite the report)", file=sys.stderr)
+            return 1
+    pipe = Pipeline(mode, runs, out, binary, max(1, a.jobs))
+    log(f"mode {mode}: {len(runs)} runs in {out}, {pipe.jobs} at a time")
+    rc = 0
+    if not a.no_run:
+        rc = pipe.execute()
+        if rc == 3:
+            log(f"interrupted; run the same command again to continue ({out})")
+    for r in runs:
+        pipe.outcome.setdefault(r.name, run_state(pipe.dir(r)))
+    log("analysing the results")
+    results, figs = analyse(runs, pipe, mode, fig_dir)
+    wall = time.monotonic() - t_start
+    if pipe.started:
+        pipe.timings.setdefault("_pipeline", []).append(
+            {"ended": datetime.datetime.now().isoformat(timespec="seconds"), "wall_s": round(wall, 1),
+             "processes": pipe.started, "jobs": pipe.jobs, "rc": rc})
+        write_json_atomic(pipe.timings_path, pipe.timings)
+    text = build_report(mode, pipe, runs, results, figs, report_path, wall, [])
+    facts: List[dict] = []
+    if mode == "quick":
+        files = [report_path] + list(figs.values())
+        with open(report_path, "w") as fh:  # exists before fact (c) looks for it
+            fh.write(text)
+        facts = quick_facts(results, runs, pipe, files)
+        wall = time.monotonic() - t_start
+        text = build_report(mode, pipe, runs, results, figs, report_path, wall, facts)
+    with open(report_path + ".tmp", "w") as fh:
+        fh.write(text)
+    os.replace(report_path + ".tmp", report_path)
+    summary = {"mode": mode, "out": out, "report": report_path, "figures": figs,
+               "pipeline_wall_s": wall, "states": pipe.outcome, "messages": pipe.messages,
+               "timings": pipe.timings, "facts": facts, "results": results}
+    write_json_atomic(os.path.join(out, "summary.json"), jsonable(summary))
+    log(f"wrote {report_path} and {len(figs)} figures in {fig_dir} ({wall:.0f} s in all)")
+    for f in facts:
+        log(f"fact ({f['id']}) {'PASS' if f['ok'] else 'FAIL'}: {f['text']}: {f['detail']}")
+    if rc == 0 and facts and not all(f["ok"] for f in facts):
+        return 4
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())
