@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <type_traits>
 #include <filesystem>
 #include <limits>
 
@@ -23,17 +24,24 @@ std::vector<std::uint64_t> load_counts(std::string_view s) {
   std::memcpy(n.data(), s.data(), n.size() * sizeof(std::uint64_t));
   return n;
 }
-template <class Series>
-std::string save_sizes(const Series& series) {
+// The row count of every series, in order, and back: results.h5 is truncated on resume to the
+// rows that existed when the checkpoint was taken. A series without a saved count is left alone.
+std::string save_rows(const std::vector<const io::H5Series*>& series) {
   std::vector<std::uint64_t> n;
-  for (const auto& s : series) n.push_back(s.size());
+  for (const auto* s : series) n.push_back(s->size());
   return save_counts(n);
 }
-template <class Series>
-void truncate_to(Series& series, std::string_view state) {
+void truncate_rows(const std::vector<io::H5Series*>& series, std::string_view state) {
   const auto n = load_counts(state);
   for (std::size_t k = 0; k < series.size() && k < n.size(); ++k)
-    if (series[k].size() > n[k]) series[k].truncate(n[k]);
+    if (series[k]->size() > n[k]) series[k]->truncate(n[k]);
+}
+template <class Self>
+auto all_series(Self& self) {
+  using Ptr = std::conditional_t<std::is_const_v<Self>, const io::H5Series*, io::H5Series*>;
+  std::vector<Ptr> out;
+  Self::for_each_series(self, [&](auto& s) { out.push_back(&s); });
+  return out;
 }
 io::H5Series open_series(io::H5File& f, const std::string& name, const std::vector<hsize_t>& shape,
                          const std::string& unit, bool fresh) {
@@ -125,25 +133,9 @@ void SeriesRecorder::on_cycle_end(const sim::Engine& e, const sim::Context& ctx)
   have_start_ = false;
 }
 
-std::string SeriesRecorder::save_state() const {
-  std::vector<std::uint64_t> n;
-  for (const auto& s : series_) n.push_back(s.size());
-  n.push_back(by_phase_->size());
-  n.push_back(plate_by_phase_->size());  // appended last: older states lack it
-  return save_counts(n);
-}
+std::string SeriesRecorder::save_state() const { return save_rows(all_series(*this)); }
 
-void SeriesRecorder::restore_state(std::string_view state) {
-  truncate_to(series_, state);
-  const auto n = load_counts(state);
-  // State: the rows of each series, of collisions_by_phase and of plate_collisions_by_phase.
-  // An older state without the last count: plate_collisions_by_phase follows collisions_by_phase.
-  if (n.size() < series_.size() + 1) return;
-  const std::uint64_t rows = n[series_.size()];
-  const std::uint64_t plate_rows = n.size() > series_.size() + 1 ? n[series_.size() + 1] : rows;
-  if (by_phase_->size() > rows) by_phase_->truncate(rows);
-  if (plate_by_phase_->size() > plate_rows) plate_by_phase_->truncate(plate_rows);
-}
+void SeriesRecorder::restore_state(std::string_view state) { truncate_rows(all_series(*this), state); }
 
 // --- StrobeRecorder ---------------------------------------------------------------------------
 
@@ -199,19 +191,9 @@ void StrobeRecorder::on_sample(const sim::Engine& e, const sim::Context& ctx, co
   fields_[2].append(profile.data);
 }
 
-std::string StrobeRecorder::save_state() const {
-  std::vector<std::uint64_t> n;
-  for (const auto& s : scalars_) n.push_back(s.size());
-  for (const auto& s : fields_) n.push_back(s.size());
-  return save_counts(n);
-}
+std::string StrobeRecorder::save_state() const { return save_rows(all_series(*this)); }
 
-void StrobeRecorder::restore_state(std::string_view state) {
-  const auto n = load_counts(state);
-  std::size_t k = 0;
-  for (auto& s : scalars_) { if (k < n.size() && s.size() > n[k]) s.truncate(n[k]); ++k; }
-  for (auto& s : fields_) { if (k < n.size() && s.size() > n[k]) s.truncate(n[k]); ++k; }
-}
+void StrobeRecorder::restore_state(std::string_view state) { truncate_rows(all_series(*this), state); }
 
 // --- TrajectoryWriter -------------------------------------------------------------------------
 

@@ -30,6 +30,14 @@ class SeriesRecorder : public sim::Observer {
   std::string save_state() const override;
   void restore_state(std::string_view state) override;
 
+  // Calls f on every series this recorder appends to, in checkpoint order.
+  template <class Self, class F>
+  static void for_each_series(Self& self, F&& f) {
+    for (auto& s : self.series_) f(s);
+    f(*self.by_phase_);
+    f(*self.plate_by_phase_);
+  }
+
  private:
   ResultsFile& file_;
   std::int32_t n_phase_;
@@ -56,6 +64,13 @@ class StrobeRecorder : public sim::Observer {
   std::string name() const override { return "strobe"; }
   std::string save_state() const override;
   void restore_state(std::string_view state) override;
+
+  // Calls f on every series this recorder appends to, in checkpoint order.
+  template <class Self, class F>
+  static void for_each_series(Self& self, F&& f) {
+    for (auto& s : self.scalars_) f(s);
+    for (auto& s : self.fields_) f(s);
+  }
 
  private:
   ResultsFile& file_;
