@@ -26,6 +26,21 @@ void CellGrid::build(const Spec& spec, std::int32_t n_grains) {
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) offsets_[k++] = (dz * n_[1] + dy) * n_[0] + dx;
+  for (int a = 0; a < 3; ++a) {
+    near_[a].assign(n_[a], Neighbours{});
+    for (std::int32_t k = 0; k < n_[a]; ++k) {
+      Neighbours& nb = near_[a][k];
+      nb.n = 0;
+      for (int d = -1; d <= 1; ++d) {
+        std::int32_t q = k + d;
+        if (q < 0 || q >= n_[a]) {
+          if (!periodic_[a]) continue;
+          q = (q + n_[a]) % n_[a];
+        }
+        nb.k[nb.n++] = q;
+      }
+    }
+  }
   head_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], -1);
   next_.assign(n_grains, -1);
   prev_.assign(n_grains, -1);

@@ -81,30 +81,24 @@ class CellGrid {
         for (std::int32_t j = head_[cc.c + off]; j >= 0; j = next_[j]) f(j);
       return;
     }
-    std::int32_t xs[3], ys[3], zs[3];
-    const int nxs = neighbours(0, cc.ix, xs), nys = neighbours(1, cc.iy, ys),
-              nzs = neighbours(2, cc.iz, zs);
-    for (int a = 0; a < nzs; ++a)
-      for (int b = 0; b < nys; ++b) {
-        const std::int32_t row = (zs[a] * n_[1] + ys[b]) * n_[0];
-        for (int c = 0; c < nxs; ++c)
-          for (std::int32_t j = head_[row + xs[c]]; j >= 0; j = next_[j]) f(j);
+    // Boundary cell: the neighbour rows come from per-axis tables (wrapped or cut).
+    const Neighbours& xs = near_[0][cc.ix];
+    const Neighbours& ys = near_[1][cc.iy];
+    const Neighbours& zs = near_[2][cc.iz];
+    for (int a = 0; a < zs.n; ++a)
+      for (int b = 0; b < ys.n; ++b) {
+        const std::int32_t row = (zs.k[a] * n_[1] + ys.k[b]) * n_[0];
+        for (int c = 0; c < xs.n; ++c)
+          for (std::int32_t j = head_[row + xs.k[c]]; j >= 0; j = next_[j]) f(j);
       }
   }
 
  private:
-  int neighbours(int axis, std::int32_t k, std::int32_t out[3]) const {
-    int m = 0;
-    for (int d = -1; d <= 1; ++d) {
-      std::int32_t q = k + d;
-      if (q < 0 || q >= n_[axis]) {
-        if (!periodic_[axis]) continue;
-        q = (q + n_[axis]) % n_[axis];
-      }
-      out[m++] = q;
-    }
-    return m;
-  }
+  struct Neighbours {  // the cell indices k-1, k, k+1 along one axis, wrapped or cut
+    std::int32_t k[3];
+    int n;
+  };
+  std::array<std::vector<Neighbours>, 3> near_;
 
   std::array<std::int32_t, 3> n_{1, 1, 1};
   std::array<double, 3> w_{1, 1, 1};

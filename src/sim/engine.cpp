@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "physics/contact.hpp"
+#include "physics/pair_search.hpp"
 #include "physics/walton.hpp"
 
 namespace osc::sim {
@@ -121,13 +122,24 @@ void Engine::rebuild_cells() {
 }
 
 void Engine::sort_by_cell() {
-  // Order slots by (cell, id): a unique order, whatever the order before, so that a state
+  // Order slots along a Z-order (Morton) curve through the cells, ties by id: grains near in
+  // space are near in memory in all three directions (the 27 cells a prediction reads are a few
+  // runs of cache lines), and the order is unique whatever it was before, so that a state
   // restored from a snapshot continues exactly like the uninterrupted run.
   const std::int32_t n = size();
-  std::vector<std::int64_t> key(n);
+  auto spread = [](std::uint64_t k) {  // the low 21 bits of k, two zero bits between each
+    k &= 0x1fffff;
+    k = (k | k << 32) & 0x1f00000000ffffULL;
+    k = (k | k << 16) & 0x1f0000ff0000ffULL;
+    k = (k | k << 8) & 0x100f00f00f00f00fULL;
+    k = (k | k << 4) & 0x10c30c30c30c30c3ULL;
+    return (k | k << 2) & 0x1249249249249249ULL;
+  };
+  std::vector<std::pair<std::uint64_t, std::int32_t>> key(n);
   std::vector<std::int32_t> order(n);
   for (std::int32_t k = 0; k < n; ++k) {
-    key[k] = static_cast<std::int64_t>(cells_.cell_of(k).c) * n + id_[k];
+    const CellCoord& cc = cells_.cell_of(k);
+    key[k] = {spread(cc.ix) | spread(cc.iy) << 1 | spread(cc.iz) << 2, id_[k]};
     order[k] = k;
   }
   std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
@@ -218,37 +230,31 @@ void Engine::predict(std::int32_t i) {
 
 void Engine::predict_pairs(std::int32_t i, Event& best) const {
   // The earliest collision of grain i before best.time, if any. Grain i's state is at now.
-  // Everything the inner loop needs, in registers.
-  const Vec3 ra = g_[i].r, va = g_[i].v;
-  const double now = now_, g = geo_.gravity, sigma = geo_.sigma;
-  const Grain* grains = g_.data();
-  double horizon = best.time - now;
-  std::int32_t best_j = -1;
-  auto consider = [&]<bool kWrap>(std::int32_t j) {
-    const Grain& b = grains[j];
-    const double dt = now - b.t;  // bring j to now (exact free flight)
-    const Vec3 rj{b.r.x + b.v.x * dt, b.r.y + b.v.y * dt, b.r.z + (b.v.z - 0.5 * g * dt) * dt};
-    const Vec3 d = kWrap ? minimum_image(ra - rj) : ra - rj;
-    const Vec3 dv{va.x - b.v.x, va.y - b.v.y, va.z - (b.v.z - g * dt)};
-    const double t = physics::pair_contact_time_within(d, dv, sigma, horizon);
-    if (t < horizon) {
-      horizon = t;
-      best_j = j;
-    }
+  // Candidates are gathered from the cells into batches and searched four at a time.
+  physics::PairSearch search{g_[i].r, g_[i].v, now_, geo_.gravity, geo_.sigma,
+                             {geo_.walls_x ? 0.0 : geo_.Lx, geo_.walls_y ? 0.0 : geo_.Ly, geo_.Lz}};
+  physics::EarliestPair nearest{best.time - now_, -1};
+  constexpr int kBatch = 128;
+  std::int32_t batch[kBatch];
+  int n = 0;
+  auto flush = [&] {
+    const auto found = physics::earliest_pair_contact(search, g_.data(), batch, n, nearest.dt);
+    if (found.slot >= 0) nearest = found;
+    n = 0;
+  };
+  auto add = [&](std::int32_t j) {
+    batch[n] = j;
+    n += j != i;
+    if (n == kBatch) [[unlikely]] flush();
   };
   if (brute_force_) {
-    for (std::int32_t j = 0; j < size(); ++j)
-      if (j != i) consider.template operator()<true>(j);
-  } else if (cells_.near_periodic_edge(cells_.cell_of(i))) {
-    cells_.for_each_neighbour(cells_.cell_of(i), [&](std::int32_t j) {
-      if (j != i) consider.template operator()<true>(j);
-    });
-  } else {  // no neighbour is a periodic image: skip the minimum-image arithmetic
-    cells_.for_each_neighbour(cells_.cell_of(i), [&](std::int32_t j) {
-      if (j != i) consider.template operator()<false>(j);
-    });
+    for (std::int32_t j = 0; j < size(); ++j) add(j);
+  } else {
+    cells_.for_each_neighbour(cells_.cell_of(i), add);
   }
-  if (best_j >= 0) best = {now + horizon, best_j, count_[best_j], EventKind::Collision, 0, false};
+  flush();
+  if (nearest.slot >= 0)
+    best = {now_ + nearest.dt, nearest.slot, count_[nearest.slot], EventKind::Collision, 0, false};
 }
 
 bool Engine::tc_elastic(std::int32_t i, std::int32_t j, double tc) const {

@@ -22,6 +22,7 @@
 #include "events/calendar.hpp"
 #include "events/event.hpp"
 #include "physics/drive.hpp"
+#include "physics/pair_search.hpp"
 #include "sim/cell_grid.hpp"
 
 namespace osc::sim {
@@ -121,10 +122,7 @@ class Engine {
   void record_events(std::vector<Executed>* sink) { record_ = sink; }
 
  private:
-  struct alignas(64) Grain {  // hot state, valid at time t; one cache line
-    Vec3 r, v;
-    double t;
-  };
+  using Grain = physics::Flight;  // hot state, valid at its own time t; one cache line
 
   void advance(std::int32_t i);
   void predict(std::int32_t i);

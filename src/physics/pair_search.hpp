@@ -1,0 +1,38 @@
+#pragma once
+// The engine's hot loop as a pure function: the earliest contact of one grain with any of a
+// batch of candidates, each in free flight under gravity from its own clock. Four candidates at
+// a time in vector registers (AVX2 where the CPU has it, two SSE2 halves otherwise), with no
+// data-dependent branch; the roots are those of pair_contact_time bit for bit (tested), so the
+// engine's event sequence does not depend on how it is vectorised.
+#include <cstdint>
+
+#include "core/vec3.hpp"
+
+namespace osc::physics {
+
+// A grain's free flight: position and velocity valid at time t (its local clock). One cache line.
+struct alignas(64) Flight {
+  Vec3 r, v;
+  double t = 0.0;
+};
+
+struct PairSearch {
+  Vec3 r, v;           // the grain, at `now`
+  double now = 0.0;
+  double gravity = 0.0;
+  double sigma = 1.0;  // contact distance
+  // Periodic box for minimum images; an axis with period 0 is not periodic.
+  double period[3] = {0.0, 0.0, 0.0};
+};
+
+struct EarliestPair {
+  double dt;          // delay from now, < the horizon given
+  std::int32_t slot;  // grains[slot] of the contact; -1 if none before the horizon
+};
+
+// Earliest contact of `grain` with grains[batch[k]], k < n, earlier than `horizon` after now.
+// The caller leaves the grain itself out of the batch.
+EarliestPair earliest_pair_contact(const PairSearch& grain, const Flight* grains,
+                                   const std::int32_t* batch, int n, double horizon);
+
+}  // namespace osc::physics
