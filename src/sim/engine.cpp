@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "physics/contact.hpp"
 #include "physics/pair_search.hpp"
@@ -108,12 +109,25 @@ void Engine::rebuild_cells() {
   spec.min_side = geo_.sigma;
   spec.max_cells = std::max<std::int64_t>(16 * static_cast<std::int64_t>(size()), 1 << 20);
   if (open_top) {
-    // Layers from the plate's lowest reach up to well above the highest grain; the open top
-    // layer holds whatever flies higher.
-    spec.z_origin = -std::abs(drive_.amplitude());
-    double z_max = spec.z_origin + geo_.sigma;
-    for (const auto& p : g_) z_max = std::max(z_max, p.r.z);
-    spec.length = {geo_.Lx, geo_.Ly, 1.25 * (z_max - spec.z_origin) + 4.0 * geo_.sigma};
+    // Layers from the plate's lowest reach up to well above the layer: above almost all grains
+    // (99%) by as much as the plate can throw a grain ((A w)^2 / 2g), never above the highest
+    // grain. The open top layer holds the few that fly higher (the grid's memory is not spent
+    // on one grain far above the rest).
+    const double A = std::abs(drive_.amplitude());
+    spec.z_origin = -A;
+    std::vector<double> z(g_.size());
+    for (std::size_t k = 0; k < g_.size(); ++k) z[k] = g_[k].r.z;
+    double z_max = spec.z_origin + geo_.sigma, z_99 = z_max;
+    if (!z.empty()) {
+      auto q = z.begin() + static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(z.size() - 1));
+      std::nth_element(z.begin(), q, z.end());
+      z_99 = std::max(z_99, *q);
+      z_max = std::max(z_max, *std::max_element(q, z.end()));
+    }
+    const double w = 2.0 * std::numbers::pi * drive_.frequency();
+    const double reach = geo_.gravity > 0 ? (A * w) * (A * w) / (2.0 * geo_.gravity) : 0.0;
+    const double top = std::min(z_max, z_99 + reach);
+    spec.length = {geo_.Lx, geo_.Ly, 1.25 * (top - spec.z_origin) + 4.0 * geo_.sigma};
   } else {
     spec.length = {geo_.Lx, geo_.Ly, geo_.Lz};
   }
@@ -135,26 +149,39 @@ void Engine::sort_by_cell() {
     k = (k | k << 4) & 0x10c30c30c30c30c3ULL;
     return (k | k << 2) & 0x1249249249249249ULL;
   };
-  std::vector<std::pair<std::uint64_t, std::int32_t>> key(n);
-  std::vector<std::int32_t> order(n);
-  for (std::int32_t k = 0; k < n; ++k) {
+  auto key = [&](std::int32_t k) {
     const CellCoord& cc = cells_.cell_of(k);
-    key[k] = {spread(cc.ix) | spread(cc.iy) << 1 | spread(cc.iz) << 2, id_[k]};
-    order[k] = k;
-  }
-  std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
-  auto permute = [&](auto& v) {
-    auto old = v;
-    for (std::int32_t k = 0; k < n; ++k) v[k] = old[order[k]];
+    return std::pair{spread(cc.ix) | spread(cc.iy) << 1 | spread(cc.iz) << 2, id_[k]};
   };
-  permute(g_);
-  permute(w_);
-  permute(id_);
-  permute(last_collision_);
-  std::vector<CellCoord> where(n);
-  for (std::int32_t k = 0; k < n; ++k) where[k] = cells_.cell_of(order[k]);
+  std::vector<std::int32_t> order(n);
+  for (std::int32_t k = 0; k < n; ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return key(a) < key(b); });
+  // Slot k takes the grain from slot order[k]: follow each cycle of the permutation, moving one
+  // grain at a time (no copy of the arrays: the sort does not raise the peak memory).
+  std::vector<bool> done(n, false);
+  for (std::int32_t s = 0; s < n; ++s) {
+    if (done[s]) continue;
+    const Grain g = g_[s];
+    const Vec3 w = w_[s];
+    const std::int32_t id = id_[s];
+    const double last = last_collision_[s];
+    std::int32_t k = s;
+    for (std::int32_t from = order[k]; from != s; k = from, from = order[k]) {
+      g_[k] = g_[from];
+      w_[k] = w_[from];
+      id_[k] = id_[from];
+      last_collision_[k] = last_collision_[from];
+      done[k] = true;
+    }
+    g_[k] = g;
+    w_[k] = w;
+    id_[k] = id;
+    last_collision_[k] = last;
+    done[k] = true;
+  }
+  // The cells again, each list in slot order (the same cells: rebuild_cells just located them).
   cells_.clear_members();
-  for (std::int32_t k = n - 1; k >= 0; --k) cells_.insert(k, where[k]);  // lists in slot order
+  for (std::int32_t k = n - 1; k >= 0; --k) cells_.insert(k, cells_.locate(g_[k].r));
 }
 
 std::vector<double> Engine::last_collision() const {
