@@ -29,7 +29,7 @@ endif()
 
 # Dependencies run one way: core <- physics <- events <- sim (the engine);
 # core <- analysis; sim <- io (formats, run files, checkpoints);
-# {sim, analysis, io} <- output (observers that write a run directory) <- app.
+# {sim, analysis, io} <- output (observers that write a run directory) <- sweep <- app.
 add_library(oscillon_core INTERFACE)
 target_include_directories(oscillon_core INTERFACE src)
 target_link_libraries(oscillon_core INTERFACE fmt::fmt)
@@ -54,10 +54,30 @@ file(GLOB OUTPUT_SRC CONFIGURE_DEPENDS src/output/*.cpp)
 add_library(oscillon_output STATIC ${OUTPUT_SRC})
 target_link_libraries(oscillon_output PUBLIC oscillon_io oscillon_analysis)
 
+# Parameter sweeps (sweep files, point directories, the summary): output <- sweep <- app.
+file(GLOB SWEEP_SRC CONFIGURE_DEPENDS src/sweep/*.cpp)
+add_library(oscillon_sweep STATIC ${SWEEP_SRC})
+target_link_libraries(oscillon_sweep PUBLIC oscillon_output)
+
+# MPI (OpenMPI from Debian: openmpi-bin libopenmpi-dev) is optional: with it `oscillon sweep`
+# under mpirun shares the points out across the ranks; without it the binary is the same less that.
+option(OSCILLON_WITH_MPI "build oscillon sweep with MPI when an MPI library is found" ON)
+if(OSCILLON_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+
 file(GLOB APP_SRC CONFIGURE_DEPENDS src/app/*.cpp)
 if(APP_SRC)
   add_executable(oscillon ${APP_SRC})
-  target_link_libraries(oscillon PRIVATE oscillon_output CLI11::CLI11 Threads::Threads)
+  target_link_libraries(oscillon PRIVATE oscillon_sweep CLI11::CLI11 Threads::Threads)
+  target_compile_definitions(oscillon PRIVATE OSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  if(MPI_CXX_FOUND)
+    target_link_libraries(oscillon PRIVATE MPI::MPI_CXX)
+    target_compile_definitions(oscillon PRIVATE OSC_HAVE_MPI=1)
+    message(STATUS "oscillon sweep: with MPI (${MPI_CXX_LIBRARIES})")
+  else()
+    message(STATUS "oscillon sweep: without MPI (install libopenmpi-dev to share sweeps across ranks)")
+  endif()
 endif()
 
 enable_testing()
@@ -76,6 +96,8 @@ foreach(kind unit physics)
       set(layer oscillon_io)
     elseif(name MATCHES "^test_engine_")
       set(layer oscillon_engine)
+    elseif(name MATCHES "^test_sweep_")
+      set(layer oscillon_sweep)
     else()
       set(layer oscillon_output)
     endif()
@@ -90,5 +112,6 @@ file(GLOB E2E_TESTS CONFIGURE_DEPENDS tests/e2e/test_*.sh)
 foreach(t ${E2E_TESTS})
   get_filename_component(name ${t} NAME_WE)
   add_test(NAME e2e_${name} COMMAND bash ${t} $<TARGET_FILE:oscillon> ${CMAKE_SOURCE_DIR})
-  set_tests_properties(e2e_${name} PROPERTIES LABELS e2e TIMEOUT 900)
+  # Exit status 77: the test cannot run here (e.g. no mpirun) and is reported as skipped.
+  set_tests_properties(e2e_${name} PROPERTIES LABELS e2e TIMEOUT 900 SKIP_RETURN_CODE 77)
 endforeach()

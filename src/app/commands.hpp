@@ -36,6 +36,22 @@ struct AnalyzeOptions {
 };
 int analyze_command(const AnalyzeOptions& o);
 
+// oscillon sweep SWEEP.toml [-o DIR] [-j N] [--point I] [--summary-only] [--slurm] [--list]:
+// a parameter sweep (sweep/sweep_file.hpp), one run directory per point under DIR/points/
+// (src/app/sweep.cpp; docs/outputs.md, "Sweep directories").
+struct SweepOptions {
+  std::string sweep_file;
+  std::string out_dir;       // -o; empty: runs/<file stem>
+  int jobs = 0;              // -j; 0: the number of cores (ignored under MPI: one point per rank)
+  std::int64_t point = -1;   // --point I: only point I (a Slurm array task); no summary
+  bool summary_only = false; // write summary.csv/.h5 and the pictures from what is there
+  bool slurm = false;        // write DIR/sweep.slurm (a job array) and stop
+  bool list = false;         // print the points and their states, run nothing
+  bool no_plots = false;     // no phase-diagram.png / wavelength.png
+  bool quiet = false;
+};
+int sweep_command(const SweepOptions& o);
+
 inline constexpr int kExitOk = 0, kExitError = 1, kExitBadInput = 2, kExitStopped = 3;
 
 }  // namespace osc::app

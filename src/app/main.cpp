@@ -11,7 +11,12 @@ int main(int argc, char** argv) {
   CLI::App cli{"oscillon: event-driven molecular dynamics of vertically vibrated granular layers\n"
                "(frictional inelastic hard spheres, Walton's collision model; Moon, Swift & Swinney,\n"
                "Phys. Rev. E 69, 031301, 2004)"};
-  cli.set_version_flag("--version", std::string("oscillon ") + OSC_VERSION + " (" + OSC_GIT_COMMIT + ")");
+#ifdef OSC_HAVE_MPI
+  const std::string mpi = ", MPI";
+#else
+  const std::string mpi = ", no MPI";
+#endif
+  cli.set_version_flag("--version", std::string("oscillon ") + OSC_VERSION + " (" + OSC_GIT_COMMIT + mpi + ")");
   cli.require_subcommand(0, 1);
 
   RunOptions run;
@@ -48,12 +53,29 @@ int main(int argc, char** argv) {
   analyze_cmd->add_option("--every", analyze.every, "analyse every N-th trajectory frame (default 1)")
       ->check(CLI::PositiveNumber);
 
+  SweepOptions sweep;
+  auto* sweep_cmd = cli.add_subcommand(
+      "sweep", "run a parameter sweep: a base run and axes, one run directory per point, a summary table and "
+               "phase diagram (under mpirun: the points shared out across the ranks)");
+  sweep_cmd->add_option("sweep_file", sweep.sweep_file, "TOML sweep file ([base.*] run and [axes])")->required();
+  sweep_cmd->add_option("-o,--output", sweep.out_dir, "sweep directory (default runs/<sweep file name>)");
+  sweep_cmd->add_option("-j,--jobs", sweep.jobs, "points run at once (default: the number of cores; under MPI one per rank)")
+      ->check(CLI::PositiveNumber);
+  sweep_cmd->add_option("--point", sweep.point, "run only point I (0-based; one task of a Slurm job array)")
+      ->check(CLI::NonNegativeNumber);
+  sweep_cmd->add_flag("--summary-only", sweep.summary_only, "write summary.csv, summary.h5 and the pictures from the points as they are");
+  sweep_cmd->add_flag("--slurm", sweep.slurm, "write DIR/sweep.slurm, a Slurm job array with one task per point, and stop");
+  sweep_cmd->add_flag("--list", sweep.list, "print the points and their states; run nothing");
+  sweep_cmd->add_flag("--no-plots", sweep.no_plots, "do not make phase-diagram.png and wavelength.png");
+  sweep_cmd->add_flag("-q,--quiet", sweep.quiet, "no progress lines on the terminal (they still go to DIR/sweep.log)");
+
   CLI11_PARSE(cli, argc, argv);
   try {
     if (*resume_cmd) return resume_command(resume_dir, resume_quiet);
     if (*check_cmd) return check_command(check_file, check_overrides);
     if (*bench_cmd) return bench_command(bench);
     if (*analyze_cmd) return analyze_command(analyze);
+    if (*sweep_cmd) return sweep_command(sweep);
     if (*run_cmd) return run_command(run);  // without a file: the built-in demo
     fmt::print("{}", cli.help());
     return kExitOk;

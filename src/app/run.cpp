@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
@@ -66,9 +68,23 @@ class Log {
   bool quiet_;
 };
 
-void write_status(const output::RunDirectory& d, const std::string& state, const sim::RunPosition& p) {
-  nlohmann::json j{{"state", state}, {"stage", p.stage}, {"cycle", p.cycle}};
+// wall_s: seconds of wall-clock time the run has computed, summed over its sessions.
+void write_status(const output::RunDirectory& d, const std::string& state, const sim::RunPosition& p,
+                  double wall_s) {
+  nlohmann::json j{{"state", state}, {"stage", p.stage}, {"cycle", p.cycle},
+                   {"wall_s", std::round(wall_s * 1000.0) / 1000.0}};
   io::atomic_write_file(d.status(), j.dump(2) + "\n");
+}
+
+// The wall_s of the run's status.json (0 when there is none).
+double previous_wall_seconds(const output::RunDirectory& d) {
+  try {
+    if (!fs::exists(d.status())) return 0.0;
+    const nlohmann::json j = nlohmann::json::parse(io::read_file(d.status()));
+    if (j.contains("wall_s") && j["wall_s"].is_number()) return j["wall_s"].get<double>();
+  } catch (const std::exception&) {
+  }
+  return 0.0;
 }
 
 // The initial state: random from the seed, or the grains of a saved checkpoint.
@@ -99,9 +115,18 @@ struct Session {
   std::unique_ptr<output::ResultsFile> results;
   std::vector<std::unique_ptr<sim::Observer>> observers;
   output::Checkpointer* checkpointer = nullptr;
+  double wall_before = 0.0;  // seconds computed by earlier sessions
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 
-  Session(const std::string& d, RunConfig c, std::string toml, bool fresh, bool quiet)
-      : dir{d}, config(std::move(c)), config_toml(std::move(toml)) {
+  double wall_seconds() const {
+    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  }
+  void status(const std::string& state, const sim::RunPosition& p) const {
+    write_status(dir, state, p, wall_seconds());
+  }
+
+  Session(const std::string& d, RunConfig c, std::string toml, bool fresh, bool quiet, double wall_before_s = 0.0)
+      : dir{d}, config(std::move(c)), config_toml(std::move(toml)), wall_before(wall_before_s) {
     const auto& out = config.output;
     results = std::make_unique<output::ResultsFile>(dir.results(), fresh);
     auto series = std::make_unique<output::SeriesRecorder>(*results, static_cast<std::int32_t>(out.field_phases), fresh);
@@ -112,9 +137,9 @@ struct Session {
     for (const auto& s : config.stages) total += s.cycles;
     auto progress = std::make_unique<output::ProgressReporter>(total, out.progress_seconds, quiet);
     auto ck = std::make_unique<output::Checkpointer>(dir.checkpoint(), out.checkpoint_every, config_toml);
-    ck->before_write([r = results.get(), d = dir](const sim::RunPosition& p) {
-      r->snapshot();
-      write_status(d, "running", p);
+    ck->before_write([this](const sim::RunPosition& p) {
+      results->snapshot();
+      status("running", p);
     });
     for (sim::Observer* o : std::initializer_list<sim::Observer*>{series.get(), strobe.get(), gsd.get(), hydro.get()})
       ck->keep_state_of(o);
@@ -137,13 +162,13 @@ struct Session {
   int execute(sim::Engine& engine, sim::RunPosition pos, Log& log) {
     sim::Simulation sim(config, engine, pos);
     for (auto& o : observers) sim.add_observer(o.get());
-    write_status(dir, "running", pos);
+    status("running", pos);
     install_signal_handlers();
     sim::Simulation::Outcome outcome;
     try {
       outcome = sim.run([] { return g_stop_signal.load() != 0; });
     } catch (const std::exception& e) {  // the dynamics could not go on (or an I/O error)
-      write_status(dir, "failed", sim.position());
+      status("failed", sim.position());
       log(fmt::format("error at cycle {}: {} (the last checkpoint is still valid)", sim.position().cycle,
                       e.what()));
       return kExitError;
@@ -152,12 +177,12 @@ struct Session {
     results->flush();
     for (const auto& p : output::write_images(dir.results(), dir.images())) log("wrote " + p);
     if (outcome == sim::Simulation::Outcome::Stopped) {
-      write_status(dir, "stopped", sim.position());
+      status("stopped", sim.position());
       log(fmt::format("stopped by signal {} at cycle {} (checkpoint written); continue with: oscillon resume {}",
                       g_stop_signal.load(), sim.position().cycle, dir.dir));
       return kExitStopped;
     }
-    write_status(dir, "finished", sim.position());
+    status("finished", sim.position());
     log(fmt::format("finished {} cycles: {} grain-grain, {} grain-plate, {} grain-wall collisions",
                     sim.position().cycle, c.pair, c.plate, c.sidewall + c.lid));
     return kExitOk;
@@ -237,7 +262,7 @@ int resume_command(const std::string& dir, bool quiet) {
   log(fmt::format("resuming {} at cycle {} of {}", dir, ck.position.cycle, total));
   sim::Engine engine = io::restore_engine(ck, sim::geometry_of(config.system),
                                           sim::materials_of(config.stages.at(ck.position.stage).params));
-  Session session(dir, config, toml, false, quiet);
+  Session session(dir, config, toml, false, quiet, previous_wall_seconds(d));
   session.restore(ck);
   return session.execute(engine, ck.position, log);
 }

@@ -338,6 +338,38 @@ std::vector<T> H5File::read_any(const std::string& name, hid_t mem_type,
   return out;
 }
 
+void H5File::write_strings(const std::string& name, const std::vector<std::string>& values,
+                           const std::string& unit) {
+  H5Handle t = make_string_type(path_, name);
+  std::vector<const char*> ptrs;
+  ptrs.reserve(values.size());
+  for (const auto& v : values) ptrs.push_back(v.c_str());
+  write_any(name, ptrs.data(), ptrs.size(), {static_cast<hsize_t>(ptrs.size())}, t.get(), t.get(), unit);
+}
+
+std::vector<std::string> H5File::read_strings(const std::string& name) const {
+  H5Handle d(H5Dopen2(file_.get(), name.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!d.valid()) fail("cannot open dataset", path_, name);
+  H5Handle ftype(H5Dget_type(d.get()), H5Tclose);
+  if (!ftype.valid() || H5Tget_class(ftype.get()) != H5T_STRING || H5Tis_variable_str(ftype.get()) <= 0) {
+    throw std::runtime_error("h5: dataset '" + path_ + ":" + name + "' is not a variable-length string dataset");
+  }
+  H5Handle space(H5Dget_space(d.get()), H5Sclose);
+  if (!space.valid()) fail("cannot get dataspace of", path_, name);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n < 0) fail("cannot get size of", path_, name);
+  std::vector<char*> raw(static_cast<std::size_t>(n), nullptr);
+  H5Handle mtype = make_string_type(path_, name);
+  if (n > 0 && H5Dread(d.get(), mtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()) < 0) {
+    fail("cannot read dataset", path_, name);
+  }
+  std::vector<std::string> out;
+  out.reserve(raw.size());
+  for (char* s : raw) out.emplace_back(s ? s : "");
+  if (n > 0) H5Dvlen_reclaim(mtype.get(), space.get(), H5P_DEFAULT, raw.data());
+  return out;
+}
+
 std::vector<double> H5File::read_double(const std::string& name,
                                         std::vector<hsize_t>* shape) const {
   return read_any<double>(name, H5T_NATIVE_DOUBLE, shape);

@@ -94,6 +94,12 @@ class H5File {
   void write_dataset(const std::string& name, const std::vector<float>& data,
                      const std::vector<hsize_t>& shape, const std::string& unit = "");
 
+  // A 1-D dataset of variable-length UTF-8 strings (h5py reads bytes objects, or str with
+  // .asstr()); replaced like write_dataset.
+  void write_strings(const std::string& name, const std::vector<std::string>& values,
+                     const std::string& unit = "");
+  std::vector<std::string> read_strings(const std::string& name) const;
+
   // Reads a whole dataset converted to the requested type; `shape` (optional) receives its
   // dimensions.
   std::vector<double> read_double(const std::string& name,

@@ -330,20 +330,21 @@ void apply(S& target, const Assignments& given, const std::vector<Key<S>>& keys)
 // Checks TOML tables against key descriptors and reports errors with their origin.
 class Reader {
  public:
-  // overrides: dotted path -> the override text that set it.
-  Reader(std::string source, std::map<std::string, std::string> overrides)
-      : source_(std::move(source)), overrides_(std::move(overrides)) {}
+  // overrides: dotted path -> the override text that set it; label: how an override is named
+  // in messages ("--set", or e.g. "sweep.toml: axis").
+  Reader(std::string source, std::map<std::string, std::string> overrides, std::string label = "--set")
+      : source_(std::move(source)), overrides_(std::move(overrides)), label_(std::move(label)) {}
 
   const std::string& source() const { return source_; }
 
   // Where the value at `path` came from: "--set <override>" or "<source>:<line>" or "<source>".
   std::string where(const std::string& path, const toml::node* node) const {
     for (const auto& [set_path, text] : overrides_)  // an override set this value or a table above
-      if (path == set_path || path.starts_with(set_path + ".")) return "--set " + text;
+      if (path == set_path || path.starts_with(set_path + ".")) return label_ + " " + text;
     if (node != nullptr && node->source().begin.line > 0)
       return fmt::format("{}:{}", source_, node->source().begin.line);
     for (const auto& [set_path, text] : overrides_)  // a table that an override created
-      if (set_path.starts_with(path + ".")) return "--set " + text;
+      if (set_path.starts_with(path + ".")) return label_ + " " + text;
     return source_;
   }
 
@@ -437,6 +438,7 @@ class Reader {
 
   std::string source_;
   std::map<std::string, std::string> overrides_;
+  std::string label_;
 };
 
 SystemSpec read_system(const toml::table& doc, const Reader& r) {
@@ -773,10 +775,10 @@ toml::table override_value(const std::string& text) {
   return t;
 }
 
-// Applies one override to the document.
-Override apply_override(toml::table& doc, const std::string& text) {
+// Applies one override to the document; `label` names it in messages ("--set").
+Override apply_override(toml::table& doc, const std::string& text, const std::string& label) {
   const auto fail = [&](const std::string& why) {
-    throw ConfigError("--set " + text + ": " + why, trim(std::string_view(text).substr(0, text.find('='))));
+    throw ConfigError(label + " " + text + ": " + why, trim(std::string_view(text).substr(0, text.find('='))));
   };
   const auto eq = text.find('=');
   if (eq == std::string::npos) fail("expected key=value, e.g. drive.Gamma=2.5 or stage.2.plate.mu=0");
@@ -824,7 +826,7 @@ Override apply_override(toml::table& doc, const std::string& text) {
 
 // Overrides of top-level parameters that the first stage replaces have no effect.
 void warn_masked_overrides(const toml::table& doc, const std::vector<Override>& overrides,
-                           std::vector<std::string>& warnings) {
+                           const std::string& label, std::vector<std::string>& warnings) {
   const toml::array* stages = doc.get_as<toml::array>("stage");
   const toml::table* first = (stages == nullptr || stages->empty()) ? nullptr : stages->get(0)->as_table();
   if (first == nullptr) return;
@@ -849,8 +851,8 @@ void warn_masked_overrides(const toml::table& doc, const std::vector<Override>& 
             fmt::format("stage 1 gives the drive in the {} form", gamma_form ? "(A, f)" : "(Gamma, fstar)");
     }
     if (!reason.empty())
-      warnings.push_back(fmt::format("--set {} has no effect: {} (address the stage: stage.1.{}=...)", o.text,
-                                     reason, o.path));
+      warnings.push_back(fmt::format("{} {} has no effect: {} (address the stage: stage.1.{}=...)", label,
+                                     o.text, reason, o.path));
   }
 }
 
@@ -930,7 +932,8 @@ void check_writable(const RunConfig& config) {
 // ---- public API --------------------------------------------------------------------------------
 
 RunConfig parse_run_file(const std::string& toml_text, const std::vector<std::string>& overrides,
-                         const std::string& source_name, std::vector<std::string>* warnings) {
+                         const std::string& source_name, std::vector<std::string>* warnings,
+                         const RunFileOptions& options) {
   toml::table doc;
   try {
     doc = toml::parse(std::string_view(toml_text), std::string_view(source_name));
@@ -938,15 +941,28 @@ RunConfig parse_run_file(const std::string& toml_text, const std::vector<std::st
     throw ConfigError(fmt::format("{}:{}:{}: invalid TOML: {}", source_name, e.source().begin.line,
                                   e.source().begin.column, e.description()));
   }
+  if (!options.table.empty()) {  // the run is one table of the document (moved: keeps line numbers)
+    toml::node* node = doc.get(options.table);
+    if (node == nullptr)
+      throw ConfigError(fmt::format("{}: no [{}] table: it holds the run ([{}.system], [[{}.stage]], ...)",
+                                    source_name, options.table, options.table, options.table),
+                        options.table);
+    if (!node->is_table())
+      throw ConfigError(fmt::format("{}:{}: {} must be a table, got {}", source_name, node->source().begin.line,
+                                    options.table, type_name(*node)),
+                        options.table);
+    toml::table run = std::move(*node->as_table());
+    doc = std::move(run);
+  }
   std::vector<Override> applied;
   std::map<std::string, std::string> origin;
   for (const auto& text : overrides) {
-    applied.push_back(apply_override(doc, text));
+    applied.push_back(apply_override(doc, text, options.override_label));
     origin[applied.back().path] = applied.back().text;
   }
-  const RunConfig config = interpret(doc, Reader(source_name, origin));
+  const RunConfig config = interpret(doc, Reader(source_name, origin, options.override_label));
   if (warnings != nullptr) {
-    warn_masked_overrides(doc, applied, *warnings);
+    warn_masked_overrides(doc, applied, options.override_label, *warnings);
     warn_weak_drive(config, *warnings);
   }
   return config;

@@ -126,13 +126,24 @@ class ConfigError : public std::runtime_error {
   std::string key_;
 };
 
+// How parse_run_file reads its text (the defaults read a plain run file).
+struct RunFileOptions {
+  // "" = the whole document is the run. Else the run is this table of the document (a sweep
+  // file's [base]: [base.system], [[base.stage]], ...), checked exactly like a run file (key
+  // paths in messages are relative to the table, lines are the document's); the document's
+  // other keys are not looked at. A missing table is a ConfigError.
+  std::string table;
+  // How an override is named in messages and warnings: "<label> <key=value>: ...".
+  std::string override_label = "--set";
+};
+
 // Reads a run file from its text. `overrides` are "key=value" strings (see above), applied in
 // order before interpretation. `source_name` is used in messages. Warnings (legal but
-// suspicious settings, e.g. Gamma < 1) are appended to *warnings when it is given.
-// Throws ConfigError.
+// suspicious settings, e.g. Gamma < 1, or an override that has no effect) are appended to
+// *warnings when it is given. Throws ConfigError.
 RunConfig parse_run_file(const std::string& toml_text, const std::vector<std::string>& overrides = {},
                          const std::string& source_name = "run file",
-                         std::vector<std::string>* warnings = nullptr);
+                         std::vector<std::string>* warnings = nullptr, const RunFileOptions& options = {});
 
 // Reads the run file at `path` (a missing or unreadable file is a ConfigError naming the path).
 RunConfig load_run_file(const std::string& path, const std::vector<std::string>& overrides = {},
