@@ -51,6 +51,9 @@ struct SweepOptions {
   bool quiet = false;
 };
 int sweep_command(const SweepOptions& o);
+// `oscillon check SWEEP.toml`: validates every point of a sweep file and prints the axes, the
+// points and the first point's resolved configuration (called by check_command).
+int check_sweep_command(const std::string& sweep_file, const std::vector<std::string>& overrides);
 
 inline constexpr int kExitOk = 0, kExitError = 1, kExitBadInput = 2, kExitStopped = 3;
 

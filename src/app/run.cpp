@@ -28,6 +28,7 @@
 #include "sim/initial.hpp"
 #include "sim/setup.hpp"
 #include "sim/simulation.hpp"
+#include "sweep/sweep_file.hpp"
 
 namespace osc::app {
 
@@ -192,6 +193,8 @@ struct Session {
 }  // namespace
 
 int check_command(const std::string& run_file, const std::vector<std::string>& overrides) {
+  if (!run_file.empty() && fs::is_regular_file(run_file) && sweep::looks_like_sweep_file(io::read_file(run_file)))
+    return check_sweep_command(run_file, overrides);
   std::vector<std::string> warnings;
   const RunConfig c = run_file.empty() ? io::demo_config() : io::load_run_file(run_file, overrides, &warnings);
   for (const auto& w : warnings) fmt::print(stderr, "warning: {}\n", w);

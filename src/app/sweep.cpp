@@ -898,6 +898,34 @@ int exit_status(const RunTotals& totals, const Tally& tally, std::size_t total) 
 
 }  // namespace
 
+int check_sweep_command(const std::string& sweep_file, const std::vector<std::string>& overrides) {
+  if (!overrides.empty())
+    throw io::ConfigError(fmt::format("--set {}: a sweep file's runs are changed in its [base] table and [axes], not "
+                                      "with --set",
+                                      overrides.front()),
+                          "");
+  const Sweep sweep = sweep::load_sweep_file(sweep_file);
+  for (const auto& w : sweep.warnings) fmt::print(stderr, "warning: {}\n", w);
+  fmt::print("# sweep file {}: {} point{}, every one checked\n", sweep.source, sweep.points.size(),
+             sweep.points.size() == 1 ? "" : "s");
+  for (const sweep::Axis& a : sweep.axes)
+    fmt::print("#   axis {} = {}: {} value{} ({})\n", a.key, a.spec, a.values.size(), a.values.size() == 1 ? "" : "s",
+               [&] {
+                 std::string v;
+                 for (std::size_t k = 0; k < a.labels.size(); ++k) {
+                   if (k == 12 && a.labels.size() > 14) {
+                     v += fmt::format(", ... {}", a.labels.back());
+                     break;
+                   }
+                   v += (k ? ", " : "") + a.labels[k];
+                 }
+                 return v;
+               }());
+  fmt::print("# point {} ({}), resolved:\n", sweep.points.front().name, sweep.describe(0));
+  fmt::print("{}", sweep.points.front().config_toml);
+  return kExitOk;
+}
+
 int sweep_command(const SweepOptions& o) {
   const int launched = launcher_size();
 #ifdef OSC_HAVE_MPI

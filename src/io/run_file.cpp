@@ -332,8 +332,13 @@ class Reader {
  public:
   // overrides: dotted path -> the override text that set it; label: how an override is named
   // in messages ("--set", or e.g. "sweep.toml: axis").
-  Reader(std::string source, std::map<std::string, std::string> overrides, std::string label = "--set")
-      : source_(std::move(source)), overrides_(std::move(overrides)), label_(std::move(label)) {}
+  // override_nodes: the value nodes that overrides inserted -> the override text.
+  Reader(std::string source, std::map<std::string, std::string> overrides, std::string label = "--set",
+         std::map<const toml::node*, std::string> override_nodes = {})
+      : source_(std::move(source)),
+        overrides_(std::move(overrides)),
+        label_(std::move(label)),
+        override_nodes_(std::move(override_nodes)) {}
 
   const std::string& source() const { return source_; }
 
@@ -341,6 +346,8 @@ class Reader {
   std::string where(const std::string& path, const toml::node* node) const {
     for (const auto& [set_path, text] : overrides_)  // an override set this value or a table above
       if (path == set_path || path.starts_with(set_path + ".")) return label_ + " " + text;
+    if (const auto it = override_nodes_.find(node); node != nullptr && it != override_nodes_.end())
+      return label_ + " " + it->second;  // a message about another key that names an override's value
     if (node != nullptr && node->source().begin.line > 0)
       return fmt::format("{}:{}", source_, node->source().begin.line);
     for (const auto& [set_path, text] : overrides_)  // a table that an override created
@@ -439,6 +446,7 @@ class Reader {
   std::string source_;
   std::map<std::string, std::string> overrides_;
   std::string label_;
+  std::map<const toml::node*, std::string> override_nodes_;
 };
 
 SystemSpec read_system(const toml::table& doc, const Reader& r) {
@@ -748,6 +756,7 @@ struct Override {
   std::string text;                // as given: "stage.2.plate.mu=0"
   std::vector<std::string> parts;  // "stage", "2", "plate", "mu"
   std::string path;                // normalised: "stage.2.plate.mu"
+  const toml::node* node = nullptr;  // the value it inserted
 };
 
 std::string trim(std::string_view s) {
@@ -821,6 +830,7 @@ Override apply_override(toml::table& doc, const std::string& text, const std::st
 
   toml::table value = override_value(trim(std::string_view(text).substr(eq + 1)));
   value.get("v")->visit([&](auto& node) { table->insert_or_assign(o.parts.back(), std::move(node)); });
+  o.node = table->get(o.parts.back());
   return o;
 }
 
@@ -960,7 +970,14 @@ RunConfig parse_run_file(const std::string& toml_text, const std::vector<std::st
     applied.push_back(apply_override(doc, text, options.override_label));
     origin[applied.back().path] = applied.back().text;
   }
-  const RunConfig config = interpret(doc, Reader(source_name, origin, options.override_label));
+  std::map<const toml::node*, std::string> nodes;  // the values still in the document
+  for (std::size_t i = 0; i < applied.size(); ++i) {
+    bool replaced = false;  // by a later override of the same key or of a table above it
+    for (std::size_t j = i + 1; j < applied.size(); ++j)
+      replaced = replaced || applied[i].path == applied[j].path || applied[i].path.starts_with(applied[j].path + ".");
+    if (!replaced) nodes[applied[i].node] = applied[i].text;
+  }
+  const RunConfig config = interpret(doc, Reader(source_name, origin, options.override_label, nodes));
   if (warnings != nullptr) {
     warn_masked_overrides(doc, applied, options.override_label, *warnings);
     warn_weak_drive(config, *warnings);

@@ -367,10 +367,14 @@ Sweep parse_sweep_file(const std::string& text, const std::string& source) {
     p.config_toml = io::to_toml(p.config);
     if (const auto [it, fresh] = by_config.emplace(p.config_toml, i); !fresh) {
       const Point& q = sweep.points[it->second];
+      const auto values = [](const Point& x) {
+        std::string out;
+        for (const auto& o : x.overrides) out += (out.empty() ? "" : " ") + o;
+        return out;
+      };
       throw ConfigError(fmt::format("{}: points {} ({}) and {} ({}) are the same run: give each axis distinct "
                                     "values",
-                                    source, q.name, describe_point(sweep.axes, q), p.name,
-                                    describe_point(sweep.axes, p)),
+                                    source, q.name, values(q), p.name, values(p)),
                         sweep.axes[0].key);
     }
     sweep.points.push_back(std::move(p));
