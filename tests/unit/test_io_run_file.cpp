@@ -853,4 +853,66 @@ TEST(run_file, LoadRunFile) {
   std::filesystem::remove_all(dir);
 }
 
+// RunFileOptions: the run may be one table of a larger document (a sweep file's [base]), read
+// with the same checks and the document's line numbers; overrides may carry another label.
+TEST(run_file, RunFromATableOfTheDocument) {
+  const std::string text =
+      "[axes]\n"                      // 1
+      "x = [1]\n"                     // 2
+      "[base.system]\n"               // 3
+      "N = 321\n"                     // 4
+      "[base.grains]\n"               // 5
+      "mu = 0.25\n"                   // 6
+      "[[base.stage]]\n"              // 7
+      "cycles = 3\n";                 // 8
+  osc::io::RunFileOptions table;
+  table.table = "base";
+  const RunConfig c = parse_run_file(text, {"drive.Gamma=2.5"}, "s.toml", nullptr, table);
+  EXPECT_EQ(c.system.N, 321);
+  ASSERT_EQ(c.stages.size(), 1u);
+  EXPECT_EQ(c.stages[0].params.grains.mu, 0.25);
+  EXPECT_EQ(c.stages[0].params.drive.Gamma, 2.5);
+
+  // Errors inside the table keep the document's lines; keys are named relative to the table.
+  try {
+    parse_run_file("[base.grains]\n\ne0 = 3\n[[base.stage]]\ncycles = 1\n", {}, "s.toml", nullptr, table);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.toml:3: grains.e0 = 3 is out of range"), std::string::npos) << e.what();
+    EXPECT_EQ(e.key(), "grains.e0");
+  }
+  // A missing table is named.
+  try {
+    parse_run_file("[axes]\nx = [1]\n", {}, "s.toml", nullptr, table);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("no [base] table"), std::string::npos) << e.what();
+  }
+  // The override label replaces "--set" in messages and warnings.
+  osc::io::RunFileOptions labelled = table;
+  labelled.override_label = "s.toml: axis";
+  try {
+    parse_run_file(text, {"drive.Gama=2"}, "s.toml", nullptr, labelled);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).find("s.toml: axis drive.Gama=2: unknown key 'drive.Gama'"), 0u) << e.what();
+  }
+  std::vector<std::string> warnings;
+  parse_run_file("[[base.stage]]\ncycles = 1\n[base.stage.drive]\nGamma = 3\n", {"drive.Gamma=2"}, "s.toml",
+                 &warnings, labelled);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].find("s.toml: axis drive.Gamma=2 has no effect"), 0u) << warnings[0];
+}
+
+// A message about one key that points at another key's overridden value names the override
+// (it used to say "<file>:1", the line of the override's own one-line document).
+TEST(run_file, MessageAboutAnOverriddenValueNamesTheOverride) {
+  try {
+    parse_run_file("[[stage]]\ncycles = 1\n", {"drive.A=0.5"}, "run.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()).find("--set drive.A=0.5: drive.A is given without drive.f"), 0u) << e.what();
+  }
+}
+
 }  // namespace
