@@ -133,11 +133,11 @@ std::string last_line(const std::string& path) {
 // One line per event, to stderr (unless quiet) and, with a time stamp, to DIR/sweep.log.
 class Reporter {
  public:
-  Reporter(const std::string& log_path, bool quiet, bool enabled) : quiet_(quiet), enabled_(enabled) {
-    if (enabled_) log_.open(log_path, std::ios::app);
-  }
+  Reporter(std::string log_path, bool quiet, bool enabled)
+      : path_(std::move(log_path)), quiet_(quiet), enabled_(enabled) {}
   void operator()(const std::string& line) {
     if (!enabled_) return;
+    if (!log_.is_open()) log_.open(path_, std::ios::app);  // once the directory exists
     if (log_) {
       log_ << timestamp() << "  " << line << '\n';
       log_.flush();
@@ -149,6 +149,7 @@ class Reporter {
   }
 
  private:
+  std::string path_;
   std::ofstream log_;
   bool quiet_, enabled_;
 };
