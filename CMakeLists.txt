@@ -115,3 +115,9 @@ foreach(t ${E2E_TESTS})
   # Exit status 77: the test cannot run here (e.g. no mpirun) and is reported as skipped.
   set_tests_properties(e2e_${name} PROPERTIES LABELS e2e TIMEOUT 900 SKIP_RETURN_CODE 77)
 endforeach()
+# The sweep tests run two simulations at once: under ctest -j 2 they take both slots.
+foreach(name test_sweep test_sweep_mpi)
+  if(TEST e2e_${name})
+    set_tests_properties(e2e_${name} PROPERTIES PROCESSORS 2)
+  endif()
+endforeach()

@@ -67,6 +67,14 @@ refused "an empty list is refused" '"drive.fstar" = []' 'axis "drive.fstar" = []
 refused "a zero step is refused" '"drive.Gamma" = "2:0:3"' "the step must not be 0"
 [ ! -e "$work/bad" ] && pass "nothing is written for a refused sweep" || fail "a refused sweep wrote $work/bad"
 
+ok=1
+for f in phase-diagram phase-diagram-frictionless; do
+  out=$("$OSC" check "$SRC/examples/$f.toml" 2>&1) && grep -q "88 points, every one checked" <<<"$out" \
+    && grep -q "^N = 60000" <<<"$out" && grep -q "^Lx = 100.0" <<<"$out" || { ok=0; echo "$out" | head -5; }
+done
+[ $ok -eq 1 ] && pass "examples/phase-diagram*.toml: 88 valid points each (Gamma 2..7 x f* 0.2..0.9)" \
+  || fail "examples/phase-diagram*.toml do not check"
+
 out=$("$OSC" check "$work/sweep.toml" 2>&1)
 grep -q "4 points, every one checked" <<<"$out" && grep -q "^Gamma = 2.5" <<<"$out" \
   && pass "oscillon check validates a sweep file" || fail "check of a sweep file: $out"
