@@ -317,6 +317,8 @@ class PointRunner {
     return out;
   }
 
+  std::string point_dir(std::size_t i) const { return dir_.point(sweep_.points.at(i).name); }
+
   // How point i will be started as its directory stands: "run", "run --force" or "resume".
   std::string expected_start(std::size_t i) const {
     switch (sweep::point_state(dir_.point(sweep_.points.at(i).name))) {
@@ -688,7 +690,16 @@ RunTotals mpi_dispatcher(PointRunner& runner, Queue& queue, int size, Tally& tal
       const int worker = *it;
       long long point = -1;
       if (stop_level == 0) {
-        if (const auto p = queue.next_ready()) point = static_cast<long long>(*p);
+        std::optional<std::size_t> p;
+        while ((p = queue.next_ready())) {  // a point that has ended meanwhile is not sent
+          const PointState state = sweep::point_state(runner.point_dir(*p));
+          if (state != PointState::Finished && state != PointState::Failed) break;
+          tally.outcome({*p, state == PointState::Finished ? Result::WasFinished : Result::WasFailed, 0,
+                         runner.failure_message(*p, Result::WasFailed)},
+                        "", 0, busy.size() + runner.running());
+        }
+        if (p)
+          point = static_cast<long long>(*p);
         else if (!queue.empty()) {  // only points that wait for their lock: ask again later
           ++it;
           continue;
@@ -1024,16 +1035,34 @@ int sweep_command(const SweepOptions& o) {
                      size > 1 ? fmt::format("{} MPI ranks, one point each at a time", size)
                               : fmt::format("{} at a time", parallel)));
 
+  // Finished and failed points are settled now; the others are queued.
   Tally tally(sweep, report, total, parallel);
-  Queue queue(todo);
+  std::vector<std::size_t> queued;
+  for (const std::size_t i : todo) {
+    const PointState state = sweep::point_state(dir.point(sweep.points[i].name));
+    if (state == PointState::Finished)
+      tally.outcome({i, Result::WasFinished, 0, {}}, "", 0, 0);
+    else if (state == PointState::Failed)
+      tally.outcome({i, Result::WasFailed, 0, runner.failure_message(i, Result::WasFailed)}, "", 0, 0);
+    else
+      queued.push_back(i);
+  }
+  Queue queue(queued);
   RunTotals totals;
 #ifdef OSC_HAVE_MPI
   if (size > 1) {
-    if (rank == 0)
-      totals = mpi_dispatcher(runner, queue, size, tally, report);
-    else
-      mpi_worker(runner);
-    int status = rank == 0 ? exit_status(totals, tally, total) : 0;
+    int status = kExitOk;
+    try {
+      if (rank == 0)
+        totals = mpi_dispatcher(runner, queue, size, tally, report);
+      else
+        mpi_worker(runner);
+    } catch (const std::exception& e) {  // the other ranks would wait forever: end them all
+      fmt::print(stderr, "oscillon: error on rank {}: {}\n", rank, e.what());
+      std::fflush(stderr);
+      MPI_Abort(MPI_COMM_WORLD, kExitError);
+    }
+    if (rank == 0) status = exit_status(totals, tally, total);
     MPI_Request req;
     MPI_Ibcast(&status, 1, MPI_INT, 0, MPI_COMM_WORLD, &req);
     wait_for(req);
@@ -1043,8 +1072,13 @@ int sweep_command(const SweepOptions& o) {
     }
     report(fmt::format("{} of {} points finished, {} failed{}", tally.finished(), total, tally.failed(),
                        totals.stopped ? ", stopped by a signal: run the same command again to continue" : ""));
-    write_summary(sweep, dir, report);
-    if (!o.no_plots && !totals.stopped && tally.finished() > 0) make_plots(dir, report);
+    try {
+      write_summary(sweep, dir, report);
+      if (!o.no_plots && !totals.stopped && tally.finished() > 0) make_plots(dir, report);
+    } catch (const std::exception& e) {
+      report(fmt::format("error: the summary could not be written: {}", e.what()));
+      status = kExitError;
+    }
     quiet_barrier();
     return status;
   }

@@ -14,6 +14,8 @@
 #     again, it does not touch the finished point, resumes the stopped one, runs the rest and
 #     ends with the same results as the uninterrupted sweep (summary.csv without wall_s, and
 #     every point's checkpoint.bin bit for bit);
+#   * a sweep killed with SIGKILL and started again at once (its orphaned point still stopping)
+#     also ends with those results;
 #   * --slurm writes a job array script whose task runs exactly its point; --summary-only then
 #     makes the summary.
 set -u
@@ -172,6 +174,31 @@ assert a == b, (a, b)
 PYEOF
 [ $same -eq 1 ] && pass "stopped and restarted sweep equals the uninterrupted one (summary, checkpoints bit for bit)" \
   || fail "stopped + restarted sweep differs from the reference"
+
+# --- the sweep killed outright (SIGKILL) and started again at once ------------------------------------
+# Its running point gets SIGTERM (PR_SET_PDEATHSIG) and stops at its next cycle boundary; the new
+# sweep waits while that point's process still holds its lock, then resumes it.
+"$OSC" sweep "$work/sweep.toml" -o "$work/sigkill" -j 1 --no-plots > /dev/null 2>&1 & pid=$!
+for _ in $(seq 1 600); do [ -e "$work/sigkill/points/0000/checkpoint.bin" ] && break; sleep 0.05; done
+kill -KILL $pid; wait $pid 2>/dev/null
+"$OSC" sweep "$work/sweep.toml" -o "$work/sigkill" -j 2 --no-plots > "$work/sigkill.out" 2>&1; rc=$?
+same=1
+for p in 0000 0001 0002 0003; do cmp -s "$work/ref/points/$p/checkpoint.bin" "$work/sigkill/points/$p/checkpoint.bin" || same=0; done
+[ $rc -eq 0 ] && [ $same -eq 1 ] && [ "$(grep -c "done   " "$work/sigkill.out")" -eq 4 ] \
+  && pass "a sweep killed by SIGKILL and restarted at once finishes with the same results" \
+  || fail "SIGKILL + restart: rc=$rc same=$same $(cat "$work/sigkill.out")"
+
+# A point whose lock another process holds is waited for, then run (never twice at once).
+if command -v flock > /dev/null; then
+  mkdir -p "$work/locked/points/0001"
+  flock "$work/locked/points/0001/sweep.lock" sleep 2 & holder=$!
+  sleep 0.2
+  "$OSC" sweep "$work/sweep.toml" -o "$work/locked" -j 2 --no-plots > "$work/locked.out" 2>&1; rc=$?
+  wait $holder
+  [ $rc -eq 0 ] && grep -q "wait   0001: another process is running it" "$work/locked.out" \
+    && [ "$(grep -c "start  0001" "$work/locked.out")" -eq 1 ] && cmp -s "$work/ref/points/0001/checkpoint.bin" "$work/locked/points/0001/checkpoint.bin" \
+    && pass "a point locked by another process is waited for, then run once" || fail "locked point: rc=$rc $(cat "$work/locked.out")"
+fi
 
 # --- Slurm job array ----------------------------------------------------------------------------------
 "$OSC" sweep "$work/sweep.toml" -o "$work/slurm" --slurm > "$work/slurm.out" 2>&1; rc=$?
