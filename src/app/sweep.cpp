@@ -384,14 +384,15 @@ class Tally {
                         sweep_.describe(point), how, where, running));
   }
 
-  void outcome(const Outcome& o, const std::string& where, double running_elapsed, std::size_t running) {
+  // running_elapsed: seconds the points still running have run (for the ETA).
+  void outcome(const Outcome& o, const std::string& where, double running_elapsed = 0) {
     const std::string& name = sweep_.points[o.point].name;
     switch (o.result) {
       case Result::Finished:
         ++finished_;
         walls_.push_back(o.wall);
         report_(fmt::format("[{}/{}] done   {}  {}: finished in {}{}{}", settled(), total_, name,
-                            sweep_.describe(o.point), duration(o.wall), where, eta(running_elapsed, running)));
+                            sweep_.describe(o.point), duration(o.wall), where, eta(running_elapsed)));
         break;
       case Result::WasFinished:
         ++finished_;
@@ -432,13 +433,12 @@ class Tally {
   std::size_t stopped() const { return stopped_; }
 
  private:
-  std::string eta(double running_elapsed, std::size_t running) const {
+  std::string eta(double running_elapsed) const {
     if (walls_.empty()) return "";
     double mean = 0;
     for (double w : walls_) mean += w;
     mean /= static_cast<double>(walls_.size());
     const double left = static_cast<double>(total_ - settled()) * mean - running_elapsed;
-    (void)running;
     if (total_ == settled()) return "";
     return fmt::format("; ETA {}", duration(std::max(0.0, left) / static_cast<double>(parallel_)));
   }
@@ -506,13 +506,13 @@ RunTotals run_local(PointRunner& runner, Queue& queue, std::size_t jobs, Tally& 
       } else {
         const Outcome& o = std::get<Outcome>(r);
         if (o.result == Result::Busy) queue.retry_later(o.point);
-        tally.outcome(o, "", 0, runner.running());
+        tally.outcome(o, "", 0);
       }
     }
     for (const Outcome& o : runner.reap()) {
       double elapsed = 0;
       for (std::size_t q : runner.running_points()) elapsed += runner.elapsed(q);
-      tally.outcome(o, "", elapsed, runner.running());
+      tally.outcome(o, "", elapsed);
     }
     if (runner.running() == 0 && (stopping || queue.empty())) {
       totals.stopped = stopping;
@@ -680,7 +680,7 @@ RunTotals mpi_dispatcher(PointRunner& runner, Queue& queue, int size, Tally& tal
         if (o.result == Result::Failed || o.result == Result::WasFailed || o.result == Result::Error)
           o.message = runner.failure_message(o.point, o.result);  // from the files (a shared file system)
         if (o.result == Result::Busy) queue.retry_later(o.point);
-        tally.outcome(o, rank_name(worker), elapsed_running(), busy.size() + runner.running());
+        tally.outcome(o, rank_name(worker), elapsed_running());
       }
       if (msg[3] != 0.0) escalate(1);  // a worker was signalled: the whole sweep stops
       idle.push_back(worker);
@@ -696,7 +696,7 @@ RunTotals mpi_dispatcher(PointRunner& runner, Queue& queue, int size, Tally& tal
           if (state != PointState::Finished && state != PointState::Failed) break;
           tally.outcome({*p, state == PointState::Finished ? Result::WasFinished : Result::WasFailed, 0,
                          runner.failure_message(*p, Result::WasFailed)},
-                        "", 0, busy.size() + runner.running());
+                        "", 0);
         }
         if (p)
           point = static_cast<long long>(*p);
@@ -726,13 +726,13 @@ RunTotals mpi_dispatcher(PointRunner& runner, Queue& queue, int size, Tally& tal
         } else {
           const Outcome& o = std::get<Outcome>(r);
           if (o.result == Result::Busy) queue.retry_later(o.point);
-          tally.outcome(o, rank_name(0), 0, busy.size() + runner.running());
+          tally.outcome(o, rank_name(0), 0);
         }
       }
     }
     for (const Outcome& o : runner.reap()) {
       acted = true;
-      tally.outcome(o, rank_name(0), elapsed_running(), busy.size() + runner.running());
+      tally.outcome(o, rank_name(0), elapsed_running());
     }
     if (active.empty() && runner.running() == 0 && (stop_level > 0 || queue.empty())) break;
     if (!acted) nap(0.02);
@@ -1041,9 +1041,9 @@ int sweep_command(const SweepOptions& o) {
   for (const std::size_t i : todo) {
     const PointState state = sweep::point_state(dir.point(sweep.points[i].name));
     if (state == PointState::Finished)
-      tally.outcome({i, Result::WasFinished, 0, {}}, "", 0, 0);
+      tally.outcome({i, Result::WasFinished, 0, {}}, "", 0);
     else if (state == PointState::Failed)
-      tally.outcome({i, Result::WasFailed, 0, runner.failure_message(i, Result::WasFailed)}, "", 0, 0);
+      tally.outcome({i, Result::WasFailed, 0, runner.failure_message(i, Result::WasFailed)}, "", 0);
     else
       queued.push_back(i);
   }
