@@ -66,6 +66,10 @@ if(OSCILLON_WITH_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
 
+# A fixed engine trajectory for callgrind instruction counts (docs/performance.md).
+add_executable(bench-callgrind bench/callgrind_elastic.cpp)
+target_link_libraries(bench-callgrind PRIVATE oscillon_engine)
+
 file(GLOB APP_SRC CONFIGURE_DEPENDS src/app/*.cpp)
 if(APP_SRC)
   add_executable(oscillon ${APP_SRC})
