@@ -1,6 +1,7 @@
 #include "physics/pair_search.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 // The vector helpers below are inlined into each clone; their by-value vector ABI never shows.
@@ -8,10 +9,15 @@
 
 namespace osc::physics {
 
+static_assert(sizeof(Flight) == 64 && offsetof(Flight, r) == 0 && offsetof(Flight, v) == 24 &&
+                  offsetof(Flight, t) == 48,
+              "earliest_pair_contact reads a Flight as (r.x r.y r.z v.x | v.y v.z t -)");
+
 namespace {
 
 using V = double __attribute__((vector_size(32)));
 using M = long long __attribute__((vector_size(32)));  // lane masks: 0 or -1
+using Line = V __attribute__((may_alias));  // a Flight's half line, read in place of its doubles
 
 inline V splat(double x) { return V{x, x, x, x}; }
 inline V select(M mask, V a, V b) {  // mask ? a : b, lane by lane
@@ -40,16 +46,20 @@ EarliestPair earliest_pair_contact(const PairSearch& a, const Flight* grains,
   }
   EarliestPair best{horizon, -1};
   for (int k = 0; k < n; k += 4) {
-    // Four candidates; a short last group repeats its first one (harmless: same root).
-    const Flight* b[4];
-    for (int l = 0; l < 4; ++l) b[l] = &grains[batch[k + l < n ? k + l : k]];
-    const V t = {b[0]->t, b[1]->t, b[2]->t, b[3]->t};
-    const V bvx = {b[0]->v.x, b[1]->v.x, b[2]->v.x, b[3]->v.x};
-    const V bvy = {b[0]->v.y, b[1]->v.y, b[2]->v.y, b[3]->v.y};
-    const V bvz = {b[0]->v.z, b[1]->v.z, b[2]->v.z, b[3]->v.z};
-    const V brx = {b[0]->r.x, b[1]->r.x, b[2]->r.x, b[3]->r.x};
-    const V bry = {b[0]->r.y, b[1]->r.y, b[2]->r.y, b[3]->r.y};
-    const V brz = {b[0]->r.z, b[1]->r.z, b[2]->r.z, b[3]->r.z};
+    // Four candidates; a short last group repeats its first one (harmless: same root). Each
+    // Flight is one aligned cache line, read as two vectors (r.x r.y r.z v.x | v.y v.z t -) and
+    // transposed into one vector per field.
+    const Line* b[4];
+    for (int l = 0; l < 4; ++l) b[l] = reinterpret_cast<const Line*>(&grains[batch[k + l < n ? k + l : k]]);
+    const M even = {0, 4, 2, 6}, odd = {1, 5, 3, 7}, low = {0, 1, 4, 5}, high = {2, 3, 6, 7};
+    const V a0 = __builtin_shuffle(b[0][0], b[1][0], even), a1 = __builtin_shuffle(b[0][0], b[1][0], odd);
+    const V a2 = __builtin_shuffle(b[2][0], b[3][0], even), a3 = __builtin_shuffle(b[2][0], b[3][0], odd);
+    const V brx = __builtin_shuffle(a0, a2, low), brz = __builtin_shuffle(a0, a2, high);
+    const V bry = __builtin_shuffle(a1, a3, low), bvx = __builtin_shuffle(a1, a3, high);
+    const V c0 = __builtin_shuffle(b[0][1], b[1][1], even), c1 = __builtin_shuffle(b[0][1], b[1][1], odd);
+    const V c2 = __builtin_shuffle(b[2][1], b[3][1], even), c3 = __builtin_shuffle(b[2][1], b[3][1], odd);
+    const V bvy = __builtin_shuffle(c0, c2, low), t = __builtin_shuffle(c0, c2, high);
+    const V bvz = __builtin_shuffle(c1, c3, low);
     const V dt = now - t;  // bring the candidates to now (exact free flight)
     const V dx = nearest_image(a.r.x - (brx + bvx * dt), half[0], period[0]);
     const V dy = nearest_image(a.r.y - (bry + bvy * dt), half[1], period[1]);
