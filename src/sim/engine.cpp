@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "physics/contact.hpp"
 #include "physics/walton.hpp"
@@ -17,8 +18,29 @@ using physics::kNever;
 
 namespace {
 constexpr double kOverlapTolerance = 1e-9;  // [sigma]
-constexpr double kMaxEventRate = 1e5;      // events per grain per time unit: a pile-up beyond
-constexpr double kRestSpeed = 1e-6;         // least separation speed from plate and lid [sqrt(g sigma)]
+// Pile-up watchdog (watch_for_collapse): events per grain per time unit [sqrt(g/sigma)] above
+// which the dynamics is declared stuck. A driven layer has tens, a dense impact a few hundred, a
+// bed resting on the plate (bounces at kRestSpeed) a few thousand; 1e5 is well above all of them.
+constexpr double kMaxEventRate = 1e5;
+// Least separation speed of a grain from the plate and the lid [sqrt(g sigma)].
+//
+// Deviation from Eqs. (4) and (7) of Moon, Swift & Swinney (2004): a plate or lid collision
+// whose outgoing normal speed e(vn) vn (in the wall's frame) would be below kRestSpeed leaves at
+// kRestSpeed instead. Why: with e -> 1 as vn -> 0 (Eq. 7), 1 - e ~ vn^(3/4) still lets a grain
+// that comes to rest on the plate (Gamma < 1, or while the accelerating plate presses the layer)
+// make infinitely many ever smaller bounces in a finite time; the floor ends that sequence and
+// turns the resting contact into bounces of height <= kRestSpeed^2 / (2 g) = 5e-7 sigma at a
+// rate of about g_eff / (2 kRestSpeed) = 500 g_eff/g per time unit. Why this value: a bounce of
+// 5e-7 sigma is below anything a hard-sphere model resolves (below even the elastic compression
+// of the paper's 165 um lead grains under their own weight, ~1e-6 sigma), e(1e-3) = 0.995 makes
+// such a collision nearly elastic anyway, and the energy it can add, <= kRestSpeed^2 / 2 =
+// 5e-7 m g sigma per collision, is counted as injected. Collisions that matter (impacts of the
+// layer at ~0.1-1 sqrt(g sigma)) are untouched, and the bouncing-ball tests (impact speeds down to
+// 1e-2) follow Eq. (7) exactly. 1e-2 would already alter those; 1e-6 made a resting grain cost
+// 5e5 plate events per time unit, above kMaxEventRate.
+constexpr double kRestSpeed = 1e-3;
+// Rigid-ring diagnosis of a pile-up: grains closer than this count as touching [sigma].
+constexpr double kRingContactGap = 1e-6;
 const char* kind_name(EventKind k) {
   switch (k) {
     case EventKind::None: return "none";
@@ -29,6 +51,93 @@ const char* kind_name(EventKind k) {
     case EventKind::CellCrossing: return "cell crossing";
   }
   return "?";
+}
+
+// Closed rows of touching grains that run once around a periodic side of the box ("rigid
+// rings"). Hard spheres cannot hold a ring whose length is exactly its grains' diameters: the
+// grains of a close-packed row in a box side of n sigma (the paper's Ly = 10 sigma) have no room
+// along the row, so any relative motion along it, and any load the ring carries, needs infinitely
+// many collisions; pressed by the layer above, a ring of speed v and transverse load F collides
+// ~F^2 / (2 m^2 v^3) times per time unit, whatever the restitution (elastic, Eq. 7, a speed
+// floor or the TC model). Only free length along the row removes it. Used only to explain a
+// pile-up (O(N), with buckets in the two transverse coordinates).
+struct RingReport {
+  int axis = -1;      // 0 = x, 1 = y, 2 = z; -1: none found
+  int rings = 0;      // rings along that axis
+  int grains = 0;     // grains in them
+  double length = 0;  // the box side along the axis
+};
+
+RingReport find_rigid_rings(const Snapshot& s, double sigma, const double length[3],
+                            const bool periodic[3]) {
+  RingReport best;
+  const auto n = static_cast<std::int32_t>(s.r.size());
+  auto coord = [&](std::int32_t i, int a) { return a == 0 ? s.r[i].x : a == 1 ? s.r[i].y : s.r[i].z; };
+  for (int a = 0; a < 3; ++a) {
+    if (!periodic[a] || length[a] < 2.0 * sigma) continue;
+    const int p = (a + 1) % 3, q = (a + 2) % 3;  // transverse axes
+    auto wrap = [&](double d, int b) {
+      if (!periodic[b]) return d;
+      return d - length[b] * std::round(d / length[b]);
+    };
+    // Buckets of side >= sigma in (p, q), wrapped on periodic transverse axes.
+    auto count = [&](int b) {
+      return periodic[b] ? std::max<std::int64_t>(1, static_cast<std::int64_t>(length[b] / sigma)) : 0;
+    };
+    const std::int64_t np = count(p), nq = count(q);
+    auto key = [&](std::int64_t bp, std::int64_t bq) {
+      if (np > 0) bp = ((bp % np) + np) % np;
+      if (nq > 0) bq = ((bq % nq) + nq) % nq;
+      return bp * 1000003 + bq;
+    };
+    std::unordered_map<std::int64_t, std::vector<std::int32_t>> buckets;
+    auto bucket_of = [&](std::int32_t i, int b) {
+      const double side = count(b) > 0 ? length[b] / static_cast<double>(count(b)) : sigma;
+      return static_cast<std::int64_t>(std::floor(coord(i, b) / side));
+    };
+    for (std::int32_t i = 0; i < n; ++i) buckets[key(bucket_of(i, p), bucket_of(i, q))].push_back(i);
+    // next[i]: the grain touching i ahead along +a, the contact normal within 25 degrees of a.
+    std::vector<std::int32_t> next(n, -1);
+    for (std::int32_t i = 0; i < n; ++i) {
+      const std::int64_t bp = bucket_of(i, p), bq = bucket_of(i, q);
+      double best_gap = kRingContactGap;
+      for (std::int64_t dp = -1; dp <= 1; ++dp)
+        for (std::int64_t dq = -1; dq <= 1; ++dq) {
+          const auto it = buckets.find(key(bp + dp, bq + dq));
+          if (it == buckets.end()) continue;
+          for (const std::int32_t j : it->second) {
+            if (j == i) continue;
+            const double da = wrap(coord(j, a) - coord(i, a), a);
+            const double dpp = wrap(coord(j, p) - coord(i, p), p), dqq = wrap(coord(j, q) - coord(i, q), q);
+            const double dist = std::sqrt(da * da + dpp * dpp + dqq * dqq);
+            if (da > 0.9 * dist && dist - sigma < best_gap) {
+              best_gap = dist - sigma;
+              next[i] = j;
+            }
+          }
+        }
+    }
+    const auto max_len = static_cast<std::int32_t>(std::ceil(length[a] / (0.9 * sigma))) + 1;
+    std::vector<char> done(n, 0);
+    RingReport r{a, 0, 0, length[a]};
+    for (std::int32_t i = 0; i < n; ++i) {
+      if (done[i]) continue;
+      std::int32_t k = i, steps = 0;
+      double travelled = 0.0;
+      while (next[k] >= 0 && steps < max_len) {
+        travelled += wrap(coord(next[k], a) - coord(k, a), a);
+        k = next[k];
+        ++steps;
+        if (k == i) break;
+      }
+      if (k != i || std::abs(travelled - length[a]) > 0.5 * sigma) continue;  // not once around
+      for (std::int32_t m = i, c = 0; c < steps; ++c, m = next[m]) done[m] = 1;
+      ++r.rings;
+      r.grains += steps;
+    }
+    if (r.grains > best.grains) best = r;
+  }
+  return best;
 }
 }  // namespace
 
@@ -315,16 +424,21 @@ void Engine::collide_wall(std::int32_t i, const Event& ev) {
   if (gap < -kOverlapTolerance) note_overlap(i, -1, -gap);
   const physics::Contact contact{n, p.v, w_[i], v_wall, {}, geo_.sigma, geo_.K, true};
   auto out = physics::walton_collision(*m, contact, v_scale_, tc_elastic(i, -1, m->tc));
+  // Kinetic energy the speed floor adds, in the wall's frame: work of the wall, not a negative
+  // loss, so that `dissipated` stays the losses of Eqs. (1)-(8) alone.
+  double floor_work = 0.0;
   if (ev.kind != EventKind::Sidewall) {
     // A grain pressed by the accelerating plate (or lid) at (almost) zero relative speed would
-    // collide again after an ever shorter time. Leave the wall at least at kRestSpeed: the
-    // resting contact becomes a bounce of height ~ kRestSpeed^2 / (2 |a|) (~1e-13 sigma).
+    // collide again after an ever shorter time: leave the wall at least at kRestSpeed (see there),
+    // also when rounding left it not approaching (otherwise the plate would catch it at once).
     const double separation = dot(p.v + out.dv1 - v_wall, n);
     if (separation < kRestSpeed) {
       const Vec3 extra = (kRestSpeed - separation) * n;
       out.dv1 += extra;
       out.impulse += extra;
       out.vn = std::max(out.vn, kRestSpeed);
+      // The normal part of the relative velocity goes from `separation` to kRestSpeed.
+      floor_work = 0.5 * (kRestSpeed * kRestSpeed - separation * separation);
     }
   }
   if (out.vn > 0.0) {
@@ -333,8 +447,8 @@ void Engine::collide_wall(std::int32_t i, const Event& ev) {
     p.v += out.dv1;
     w_[i] += out.dw1;
     const double after = 0.5 * (norm2(p.v - v_wall) + I * norm2(w_[i]));
-    counters_.dissipated += before - after;
-    counters_.injected += dot(out.impulse, v_wall);  // work of the moving wall
+    counters_.dissipated += before - after + floor_work;
+    counters_.injected += dot(out.impulse, v_wall) + floor_work;  // work of the moving wall
     switch (ev.kind) {
       case EventKind::Plate: ++counters_.plate; break;
       case EventKind::Lid: ++counters_.lid; break;
@@ -370,24 +484,48 @@ void Engine::cross_cell(std::int32_t i, const Event& ev) {
 }
 
 void Engine::watch_for_collapse(std::int32_t i, const Event& ev) {
-  // Inelastic collapse (or grains come to rest on the plate) shows as events piling up at one
-  // instant: many events per grain while the clock hardly moves. Stop with a clear message
-  // instead of spinning forever.
+  // Inelastic collapse, or a rigid ring of grains (see find_rigid_rings), shows as events piling
+  // up at one instant: many events per grain while the clock hardly moves. Stop with a clear
+  // message that names the cause instead of spinning forever. (Grains resting on the plate do
+  // not pile up: plate contacts end at kRestSpeed or faster.)
+  // The window (64 events per grain) spans ~6e-4 time units at kMaxEventRate: a genuine pile-up
+  // is stopped within a fraction of a cycle, while a resting bed (a few thousand events per grain
+  // per time unit since kRestSpeed) never comes near the threshold.
   const std::uint64_t window = 64ull * static_cast<std::uint64_t>(size()) + 4096;
   if (++window_events_ < window) return;
   const double span = now_ - window_start_;
-  // A driven layer has tens of events per grain per time unit, a dense impact a few hundred;
-  // kMaxEventRate is a thousand times more.
   const double time_unit = geo_.sigma / v_scale_;
   if (span * kMaxEventRate < static_cast<double>(window_events_) / size() * time_unit) {
     const Grain& p = g_[i];
-    throw SimulationError(fmt::format(
-        "events pile up at one instant (inelastic collapse, or grains resting on the plate): "
-        "{} events within {:.3g} time units at t = {:.9g} (drive phase {:.4f} rad); last event: "
-        "{} of grain {} at ({:.4f}, {:.4f}, {:.4f}). Enable the TC model (grains.tc / plate.tc > 0) "
-        "or check that Gamma > 1.",
+    const std::string what = fmt::format(
+        "events pile up at one instant: {} events within {:.3g} time units at t = {:.9g} (drive "
+        "phase {:.4f} rad); last event: {} of grain {} at ({:.4f}, {:.4f}, {:.4f}).",
         window_events_, span, now_, drive_.reduced_phase(now_), kind_name(ev.kind), id_[i], p.r.x,
-        p.r.y, p.r.z));
+        p.r.y, p.r.z);
+    const double length[3] = {geo_.Lx, geo_.Ly, geo_.Lz};
+    const bool periodic[3] = {!geo_.walls_x, !geo_.walls_y, geo_.Lz > 0};
+    const RingReport rings = find_rigid_rings(snapshot(), geo_.sigma, length, periodic);
+    if (rings.rings > 0) {
+      const char* axis = rings.axis == 0 ? "x" : rings.axis == 1 ? "y" : "z";
+      const double whole = std::max(1.0, std::round(rings.length / geo_.sigma));
+      const double off = std::abs(rings.length - whole * geo_.sigma);
+      const std::string fit = off <= 1e-9 * geo_.sigma
+                                  ? fmt::format("exactly {:.0f} diameters", whole)
+                                  : fmt::format("within {:.2g} sigma of {:.0f} diameters", off, whole);
+      throw SimulationError(fmt::format(
+          "{} Cause: {} rigid ring{} ({} grains): close-packed rows of touching grains that run once "
+          "around the periodic box along {}, whose side L{} = {:.6g} ({}) leaves them no free "
+          "length. Hard spheres can hold such a ring only with ever faster collisions, whatever the "
+          "restitution (the TC model does not help either). Make the side a little longer than a "
+          "whole number of diameters, e.g. system.L{} = {:.6g}.",
+          what, rings.rings, rings.rings > 1 ? "s" : "", rings.grains, axis, axis, rings.length, fit,
+          axis, (whole + 0.05) * geo_.sigma));
+    }
+    throw SimulationError(fmt::format(
+        "{} Inelastic collapse (many collisions in a finite time, e.g. with a constant restitution): "
+        "use the velocity-dependent law (law = \"velocity\", Eq. 7) or enable the TC model "
+        "(grains.tc / plate.tc > 0).",
+        what));
   }
   window_events_ = 0;
   window_start_ = now_;

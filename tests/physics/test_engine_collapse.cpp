@@ -133,10 +133,13 @@ TEST(EngineCollapse, BallComingToRestOnAPlateBelowGammaOne) {
 // Dropped from a height h = 1 (centre at 1.5), the first impact is at t1 = sqrt(2h/g) with speed
 // v1 = sqrt(2gh); the n-th flight lasts 2 e^n v1 / g, so the bounces accumulate at
 //   t* = t1 + (2 v1 / g) e / (1 - e) = sqrt(2h/g) (1 + 2e/(1 - e)) = 8.01388 for e = 0.7.
-// The engine must stop there with "pile up" (or continue with the ball resting, z = 1/2). In
-// double precision the last bounces are lost once their height v^2/2g falls below the spacing
-// of doubles near z = 1/2 (1.1e-16), i.e. v ~ 1.5e-8: the remaining flights sum to
-// ~ 2 v / (g (1 - e)) ~ 1e-7, which bounds how exactly t* can be hit (tolerance 1e-6).
+// The engine must stop there with "pile up" or continue with the ball resting. It rests: every
+// plate contact ends at the least separation speed v_r = 1e-3 (kRestSpeed, engine.cpp) or
+// faster, which cuts the series once e v_n < v_r; the flights left out sum to less than
+// 2 v_r / (e g (1 - e)) ~ 0.01. So the ball still bounces higher than the floor's bounces at
+// t* - 0.1 (the remaining flights sum to 0.1: v ~ 0.1 g (1 - e) / 2 = 0.015, energy above rest
+// v^2 / 2 ~ 1e-4), and from t* + 0.1 on it rests: energy above rest v_r^2 / 2 = 5e-7, height
+// above the plate at most v_r^2 / (2 g) = 5e-7.
 TEST(EngineCollapse, BallOnAStaticPlateWithConstantRestitution) {
   expect_no_hang("ball static e=0.7", [] {
     sim::Geometry geo = layer_box(4.0, 4.0);
@@ -145,17 +148,24 @@ TEST(EngineCollapse, BallOnAStaticPlateWithConstantRestitution) {
     s.v = {{0.0, 0.0, 0.0}};
     s.w = {{0.0, 0.0, 0.0}};
     const double e = 0.7, t_star = std::sqrt(2.0) * (1.0 + 2.0 * e / (1.0 - e));
+    const double v_r = 1e-3, rest = 0.5 * geo.sigma * geo.gravity;
     sim::Engine eng(geo, all(constant_e(e)), physics::Drive(0.0, 0.0), s);
-    const int r = drive_to_end(eng, 20.0, 20, "ball static e=0.7");
-    std::fprintf(stderr, "[ball static e=0.7] stopped at t = %.9f, analytic collapse at t* = %.9f\n",
-                 eng.time(), t_star);
-    // The watchdog declares a pile-up once a window of 64 N + 4096 events has run at more than
-    // 1e5 events per grain per time unit; after t* the ball rests on the plate as bounces at the
-    // engine's least separation speed (1e-6), 5e5 per time unit, so the stop comes at most
-    // 4160 / 5e5 ~ 0.01 after t*, never before it.
-    if (r == kPileUp && (eng.time() < t_star - 1e-6 || eng.time() > t_star + 0.02))
-      return int(kWrongPhysics);
-    if (r == kReachedEnd && std::abs(eng.snapshot().r[0].z - 0.5) > 1e-9) return int(kWrongPhysics);
+    int r = drive_to_end(eng, t_star - 0.1, 1, "ball static e=0.7");
+    const double above_before = eng.energies().total() - rest;
+    if (r == kReachedEnd) r = drive_to_end(eng, t_star + 0.1, 1, "ball static e=0.7");
+    const double above_after = eng.energies().total() - rest;
+    if (r == kReachedEnd) r = drive_to_end(eng, 20.0, 20, "ball static e=0.7");
+    std::fprintf(stderr, "[ball static e=0.7] reached t = %.9f (analytic collapse at t* = %.9f); "
+                 "energy above rest %.3e at t* - 0.1, %.3e at t* + 0.1, %.3e at the end\n",
+                 eng.time(), t_star, above_before, above_after, eng.energies().total() - rest);
+    if (r == kReachedEnd) {
+      if (!(above_before > 1e-5)) return int(kWrongPhysics);  // came to rest too early
+      if (std::abs(above_after - 0.5 * v_r * v_r) > 1e-9) return int(kWrongPhysics);
+      if (std::abs(eng.energies().total() - rest - 0.5 * v_r * v_r) > 1e-9) return int(kWrongPhysics);
+      const double z = eng.snapshot().r[0].z;
+      if (z < 0.5 - 1e-12 || z > 0.5 + 0.5 * v_r * v_r + 1e-12) return int(kWrongPhysics);
+    }
+    if (r == kPileUp && eng.time() < t_star - 1e-6) return int(kWrongPhysics);
     return r;
   }, 45.0);
 }
@@ -210,37 +220,34 @@ TEST(EngineCollapse, BallComingToRestOnAStaticPlateVelocityDependent) {
     const double E0 = eng.energies().total();
     int r = drive_to_end(eng, 40.0, 40, "ball static Eq.7");
     if (r == kPileUp) return r;  // coming to rest is an accumulation of bounces: a pile-up
-    // It did come to rest, up to rounding: the engine keeps it bouncing at a floor where the
-    // loss per bounce, 0.3 v^{2.75} (Eq. 7), equals the ~1e-16 rounding of z near the plate,
-    // v ~ 1.5e-6: ~3e5 plate events per time unit, but no energy is gained.
-    const double rest = 0.5 * geo.sigma * geo.gravity;
+    // It did come to rest: the engine keeps it bouncing at its least separation speed from the
+    // plate, v_r = 1e-3 (kRestSpeed, engine.cpp), g / (2 v_r) = 500 plate events per time unit;
+    // its energy above rest is v_r^2 / 2 = 5e-7, and the floor's work (a static plate does none
+    // otherwise) is booked as injected: E - E0 = injected - dissipated.
+    const double v_r = 1e-3, rest = 0.5 * geo.sigma * geo.gravity;
     const double above = eng.energies().total() - rest;
     const double t_before = eng.time();
     const auto ev_before = eng.counters().events();
     eng.advance_to(t_before + 1.0);
-    std::fprintf(stderr, "[ball static Eq.7] energy above rest %.3e, %.3g plate events per time "
-                 "unit at rest, books %.3e\n", above,
-                 static_cast<double>(eng.counters().events() - ev_before),
-                 eng.energies().total() - E0 + eng.counters().dissipated);
-    if (r == 0 && !(above < 1e-10 && above > -1e-12)) r = kOverlap;  // gained energy / sank
-    if (r == 0 && std::abs(eng.energies().total() - E0 + eng.counters().dissipated) > 1e-9)
-      r = kOtherException;
+    const auto& c = eng.counters();
+    const double books = eng.energies().total() - E0 - (c.injected - c.dissipated);
+    const double rate = static_cast<double>(c.events() - ev_before);
+    std::fprintf(stderr, "[ball static Eq.7] energy above rest %.3e (v_r^2/2 = %.3e), %.3g plate "
+                 "events per time unit at rest, books %.3e\n", above, 0.5 * v_r * v_r, rate, books);
+    if (r == 0 && std::abs(above - 0.5 * v_r * v_r) > 1e-9) r = kOverlap;  // gained energy / sank
+    if (r == 0 && std::abs(rate - 0.5 / v_r) > 2.0) r = kWrongPhysics;
+    if (r == 0 && std::abs(books) > 1e-9) r = kOtherException;
     return r;
   }, 45.0);
 }
 
 // The paper's frictional grains (Eq. 7, beta0 = 0.35, mu = 0.5) settling on a plate at
-// Gamma = 0.5: a layer coming to rest.
-//
-// ENGINE ISSUE (fails at the time of writing, against the working-tree engine): with the
-// "kRestSpeed" floor in src/sim/engine.cpp, Engine::collide_wall (every plate/lid collision
-// leaves at >= 1e-6 sqrt(g sigma)), the plate no longer piles up, but the grain-grain contacts of
-// the resting stack (no such floor; Eq. 7 gives e -> 1) collide ~1e5-5e5 times per grain per
-// time unit while the layer is pressed onto the plate: 100 grains reach only t ~ 11 of 63 in
-// 45 s (~4e7 events), so 10 cycles would take many minutes. The pile-up watchdog
-// (watch_for_collapse: 64 N + 4096 events within 1e-6 time units) does not fire, because the
-// window spans ~1e-3 time units. Before that change the engine stopped here with "pile up" at
-// t ~ 5.4, which passes.
+// Gamma = 0.5: a layer coming to rest (about 3.6 layers; it has settled after ~1 cycle).
+// With every plate contact ending at >= 1e-3 sqrt(g sigma) (kRestSpeed, engine.cpp) the resting
+// stack keeps running at ~1e4 collisions per grain per time unit (with 1e-6 the plate's bounces
+// and then the stack's contacts piled up): 2 cycles take a few seconds. The box, 5 sigma square,
+// is a whole number of diameters, so the engine may also stop with a rigid-ring pile-up
+// (test_engine_resting.cpp), which passes too.
 TEST(EngineCollapse, PaperLayerSettlingBelowGammaOne) {
   expect_no_hang("paper layer Gamma=0.5", [] {
     const std::int64_t n = 100;
@@ -248,6 +255,6 @@ TEST(EngineCollapse, PaperLayerSettlingBelowGammaOne) {
     const auto drive = drive_from(0.5, 0.3, rest_depth(n, 5.0, 5.0));
     const auto s0 = sim::random_initial_state(geo, n, 3, 0.5, drive.amplitude());
     sim::Engine eng(geo, all(paper_material()), drive, s0);
-    return drive_to_end(eng, 10.0 / drive.frequency(), 1000, "paper layer Gamma=0.5");
+    return drive_to_end(eng, 2.0 / drive.frequency(), 200, "paper layer Gamma=0.5");
   }, 45.0);
 }
