@@ -20,7 +20,8 @@ namespace {
 constexpr double kOverlapTolerance = 1e-9;  // [sigma]
 // Pile-up watchdog (watch_for_collapse): events per grain per time unit [sqrt(g/sigma)] above
 // which the dynamics is declared stuck. A driven layer has tens, a dense impact a few hundred, a
-// bed resting on the plate (bounces at kRestSpeed) a few thousand; 1e5 is well above all of them.
+// bed resting on the plate at Gamma = 0.5 (bounces at kRestSpeed) 2e3 (1.5 layers) to 2e4
+// (7 layers) at the most pressed phase; 1e5 stays above all of them.
 constexpr double kMaxEventRate = 1e5;
 // Least separation speed of a grain from the plate and the lid [sqrt(g sigma)].
 //
