@@ -36,9 +36,11 @@ constexpr double kMaxEventRate = 1e5;
 // of the paper's 165 um lead grains under their own weight, ~1e-6 sigma), e(1e-3) = 0.995 makes
 // such a collision nearly elastic anyway, and the energy it can add, <= kRestSpeed^2 / 2 =
 // 5e-7 m g sigma per collision, is counted as injected. Collisions that matter (impacts of the
-// layer at ~0.1-1 sqrt(g sigma)) are untouched, and the bouncing-ball tests (impact speeds down to
-// 1e-2) follow Eq. (7) exactly. 1e-2 would already alter those; 1e-6 made a resting grain cost
-// 5e5 plate events per time unit, above kMaxEventRate.
+// layer at ~0.1-1 sqrt(g sigma)) are untouched: in the paper's quasi-2D layer (60 sigma box)
+// the floor acts on 5e-5 of the plate collisions at Gamma = 3 and on 1e-2 at Gamma = 2.1 and
+// adds less than 1e-8 of the injected energy; the bouncing-ball tests (impact speeds down to
+// 1.2e-2) follow Eq. (7) exactly. 1e-2 would floor collisions up to 1.4e-2; 1e-6 made a resting
+// grain cost 5e5 plate events per time unit, above kMaxEventRate.
 constexpr double kRestSpeed = 1e-3;
 // Rigid-ring diagnosis of a pile-up: grains closer than this count as touching [sigma].
 constexpr double kRingContactGap = 1e-6;
