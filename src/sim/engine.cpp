@@ -22,7 +22,8 @@ namespace {
 constexpr double kOverlapTolerance = 1e-9;  // [sigma]
 // Pile-up watchdog (watch_for_collapse): events per grain per time unit [sqrt(g/sigma)] above
 // which the dynamics is declared stuck. A driven layer has tens, a dense impact a few hundred, a
-// bed resting on the plate (bounces at kRestSpeed) a few thousand; 1e5 is well above all of them.
+// bed resting on the plate at Gamma = 0.5 (bounces at kRestSpeed) 2e3 (1.5 layers) to 2e4
+// (7 layers) at the most pressed phase; 1e5 stays above all of them.
 constexpr double kMaxEventRate = 1e5;
 // Least separation speed of a grain from the plate and the lid [sqrt(g sigma)].
 //
@@ -37,9 +38,11 @@ constexpr double kMaxEventRate = 1e5;
 // of the paper's 165 um lead grains under their own weight, ~1e-6 sigma), e(1e-3) = 0.995 makes
 // such a collision nearly elastic anyway, and the energy it can add, <= kRestSpeed^2 / 2 =
 // 5e-7 m g sigma per collision, is counted as injected. Collisions that matter (impacts of the
-// layer at ~0.1-1 sqrt(g sigma)) are untouched, and the bouncing-ball tests (impact speeds down to
-// 1e-2) follow Eq. (7) exactly. 1e-2 would already alter those; 1e-6 made a resting grain cost
-// 5e5 plate events per time unit, above kMaxEventRate.
+// layer at ~0.1-1 sqrt(g sigma)) are untouched: in the paper's quasi-2D layer (60 sigma box)
+// the floor acts on 5e-5 of the plate collisions at Gamma = 3 and on 1e-2 at Gamma = 2.1 and
+// adds less than 1e-8 of the injected energy; the bouncing-ball tests (impact speeds down to
+// 1.2e-2) follow Eq. (7) exactly. 1e-2 would floor collisions up to 1.4e-2; 1e-6 made a resting
+// grain cost 5e5 plate events per time unit, above kMaxEventRate.
 constexpr double kRestSpeed = 1e-3;
 // Rigid-ring diagnosis of a pile-up: grains closer than this count as touching [sigma].
 constexpr double kRingContactGap = 1e-6;
