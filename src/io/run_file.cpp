@@ -22,32 +22,9 @@
 #include <variant>
 
 namespace osc::io {
-namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kRestPacking = 0.58;  // H = N (pi/6) / (0.58 Lx Ly)
-constexpr double kGrainVolume = std::numbers::pi / 6.0;
-constexpr double kRampTolerance = 1e-9;  // in steps: a value this close to `to` counts
-constexpr double kMaxRampStages = 10000;
-const std::vector<std::string> kParameterSections = {"grains", "plate", "sidewalls", "drive"};
-
-// ---- small text helpers ------------------------------------------------------------------------
-
-std::string join_path(const std::string& path, std::string_view key) {
-  return path.empty() ? std::string(key) : path + "." + std::string(key);
-}
-
-std::string join(const std::vector<std::string>& items, std::string_view sep) {
-  std::string out;
-  for (const auto& item : items) out += (out.empty() ? "" : std::string(sep)) + item;
-  return out;
-}
-
-// A number as a person would write it: 1.3, 0, -2, 1e-09.
-std::string num(double x) { return fmt::format("{}", x); }
 
 // A TOML basic string.
-std::string quote(const std::string& s) {
+std::string toml_quote(const std::string& s) {
   std::string out = "\"";
   for (const char ch : s) {
     const auto c = static_cast<unsigned char>(ch);
@@ -78,6 +55,31 @@ std::string toml_float(double x) {
   return s;
 }
 
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kRestPacking = 0.58;  // H = N (pi/6) / (0.58 Lx Ly)
+constexpr double kGrainVolume = std::numbers::pi / 6.0;
+constexpr double kRampTolerance = 1e-9;  // in steps: a value this close to `to` counts
+constexpr double kMaxRampStages = 10000;
+const std::vector<std::string> kParameterSections = {"grains", "plate", "sidewalls", "drive"};
+
+// ---- small text helpers ------------------------------------------------------------------------
+
+std::string join_path(const std::string& path, std::string_view key) {
+  return path.empty() ? std::string(key) : path + "." + std::string(key);
+}
+
+std::string join(const std::vector<std::string>& items, std::string_view sep) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : std::string(sep)) + item;
+  return out;
+}
+
+// A number as a person would write it: 1.3, 0, -2, 1e-09.
+std::string num(double x) { return fmt::format("{}", x); }
+
+
 std::optional<double> read_double(const std::string& s) {
   double x = 0.0;
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
@@ -104,7 +106,7 @@ std::string type_name(const toml::node& n) {
 std::string show(const toml::node& n) {
   if (const auto* v = n.as_integer()) return fmt::format("{}", v->get());
   if (const auto* v = n.as_floating_point()) return num(v->get());
-  if (const auto* v = n.as_string()) return quote(v->get());
+  if (const auto* v = n.as_string()) return toml_quote(v->get());
   if (const auto* v = n.as_boolean()) return v->get() ? "true" : "false";
   return "(" + type_name(n) + ")";
 }
@@ -433,9 +435,9 @@ class Reader {
         if (!key.choices.empty() &&
             std::find(key.choices.begin(), key.choices.end(), s) == key.choices.end()) {
           std::vector<std::string> allowed;
-          for (const auto& c : key.choices) allowed.push_back(quote(c));
+          for (const auto& c : key.choices) allowed.push_back(toml_quote(c));
           fail(full, &node,
-               fmt::format("{} = {} is not allowed: allowed {}", full, quote(s), join(allowed, " | ")));
+               fmt::format("{} = {} is not allowed: allowed {}", full, toml_quote(s), join(allowed, " | ")));
         }
         return s;
       }
@@ -464,7 +466,7 @@ SystemSpec read_system(const toml::table& doc, const Reader& r) {
     if (walls || length >= 3.0) return;
     r.fail(fmt::format("system.{}", key), node_of(key) != nullptr ? node_of(key) : node_of("walls"),
            fmt::format("system.{} = {} is out of range: allowed >= 3 when {} is periodic (system.walls = {})",
-                       key, num(length), axis, quote(walls_name(s))));
+                       key, num(length), axis, toml_quote(walls_name(s))));
   };
   check_periodic("Lx", s.Lx, s.walls_x, "x");
   check_periodic("Ly", s.Ly, s.walls_y, "y");
@@ -616,7 +618,7 @@ std::optional<Ramp> read_ramp(const toml::table& stage_table, const std::string&
   if (range == nullptr)
     r.fail(path + ".key", given.at("key").node,
            fmt::format("{}.key = {} is not a parameter a ramp can change (allowed: {})", path,
-                       quote(spec.key), join(allowed, ", ")));
+                       toml_quote(spec.key), join(allowed, ", ")));
 
   // The values.
   const auto& step_node = given.at("step").node;
@@ -889,7 +891,7 @@ std::string toml_value(const Value& v) {
         if constexpr (std::is_same_v<T, double>)
           return toml_float(x);
         else if constexpr (std::is_same_v<T, std::string>)
-          return quote(x);
+          return toml_quote(x);
         else
           return fmt::format("{}", x);
       },

@@ -161,6 +161,11 @@ RunConfig demo_config();
 // form). Throws ConfigError if a value cannot be written (a seed above 2^63 - 1).
 std::string to_toml(const RunConfig& config);
 
+// TOML literals: a basic string with its escapes, and a float that reads back as exactly the
+// same double (shortest round-trip form; nan, inf).
+std::string toml_quote(const std::string& s);
+std::string toml_float(double x);
+
 // The same document as JSON: {"system": {...}, "output": {...}, "stage": [{"name", "cycles",
 // "grains", "plate", "sidewalls", "drive"}, ...]}, keys as in the run file.
 std::string to_json(const RunConfig& config);

@@ -49,35 +49,6 @@ std::optional<std::int64_t> read_integer(const std::string& s) {
   return x;
 }
 
-// A TOML basic string.
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        if (c < 0x20 || c == 0x7f)
-          out += fmt::format("\\u{:04X}", c);
-        else
-          out += ch;
-    }
-  }
-  return out + "\"";
-}
-
-// A TOML float that reads back as exactly the same double (shortest round-trip form).
-std::string toml_float(double x) {
-  if (std::isnan(x)) return "nan";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  std::string s = fmt::format("{}", x);
-  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
-  return s;
-}
 
 std::string label_of(double x) { return fmt::format("{}", x); }
 
@@ -91,9 +62,9 @@ double range_value(double start, double step, std::size_t i) {
 
 // A TOML value as written in the file, for messages.
 std::string show(const toml::node& n) {
-  if (const auto* v = n.as_string()) return quote(v->get());
+  if (const auto* v = n.as_string()) return io::toml_quote(v->get());
   if (const auto* v = n.as_integer()) return fmt::format("{}", v->get());
-  if (const auto* v = n.as_floating_point()) return toml_float(v->get());
+  if (const auto* v = n.as_floating_point()) return io::toml_float(v->get());
   if (const auto* v = n.as_boolean()) return v->get() ? "true" : "false";
   if (const auto* a = n.as_array()) {
     std::string out = "[";
@@ -135,11 +106,11 @@ void add_value(const toml::node& v, const std::string& where, Axis& axis) {
     axis.labels.push_back(fmt::format("{}", i->get()));
     axis.numbers.push_back(static_cast<double>(i->get()));
   } else if (const auto* d = v.as_floating_point()) {
-    axis.values.push_back(toml_float(d->get()));
+    axis.values.push_back(io::toml_float(d->get()));
     axis.labels.push_back(label_of(d->get()));
     axis.numbers.push_back(d->get());
   } else if (const auto* s = v.as_string()) {
-    axis.values.push_back(quote(s->get()));
+    axis.values.push_back(io::toml_quote(s->get()));
     axis.labels.push_back(s->get());
     axis.numbers.push_back(std::numeric_limits<double>::quiet_NaN());
     axis.numeric = false;
@@ -247,7 +218,7 @@ void expand_range(const std::string& range, const std::string& where, const std:
     throw ConfigError(fmt::format("{} has {} values: at most {}", where, count, kMaxPoints), key);
   for (std::size_t i = 0; i < static_cast<std::size_t>(count); ++i) {
     const double v = range_value(start, step, i);
-    axis.values.push_back(toml_float(v));
+    axis.values.push_back(io::toml_float(v));
     axis.labels.push_back(label_of(v));
     axis.numbers.push_back(v);
   }
