@@ -1129,14 +1129,15 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
               "asserted; what the quick mode asserts are the facts at the end (checked by "
               "`tests/e2e/test_paper_quick.sh`). Figs. 3 and 4 (181,390 and 65,500 grains) are "
               "part of `make paper` only.", "",
-              "Why the quick ramps stop above the paper's lowest Γ: in this engine the frictional "
-              "quasi-2D layer at Γ ≤ 2.2 and the frictionless one at Γ = 1.5 rest on the plate "
-              "long enough to reach 10⁴–3·10⁴ collisions per grain per cycle and then stop with "
-              "oscillon's event pile-up error (inelastic collapse: 1 − e ∝ v^{3/4} does not "
-              "prevent infinitely many collisions in finite time of a grain coming to rest); seen "
-              "while sizing this mode (frictional 60σ box at Γ = 2.1, frictionless at Γ = 1.5 "
-              "with 2 of 3 seeds). `make paper` keeps the paper's ranges and reports such a "
-              "failure if it happens.", "")
+              "Why the quick ramps stop above the paper's lowest Γ: at Γ ≤ 2.2 (frictional) and "
+              "Γ = 1.5 (frictionless) the quasi-2D layer crystallises, and in the paper's "
+              "Ly = 10σ (a whole number of diameters) close-packed rows of 10 grains close on "
+              "themselves around the periodic side: rigid rings, which hard spheres cannot hold "
+              "without infinitely many collisions, whatever the restitution. oscillon then stops "
+              "with its pile-up error naming the rings (a box of Ly = 10.05σ removes them; the "
+              "run files keep the paper's 10σ). Seen while sizing this mode (frictional 60σ box "
+              "at Γ = 2.1, frictionless at Γ = 1.5 with 2 of 3 seeds). `make paper` keeps the "
+              "paper's ranges and box and reports such a failure if it happens.", "")
     states = {r.name: pipe.outcome.get(r.name, run_state(pipe.dir(r))) for r in runs}
     bad = [n for n, s in states.items() if s != "finished"]
     if bad:
