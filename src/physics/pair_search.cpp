@@ -16,19 +16,80 @@ static_assert(sizeof(Flight) == 64 && offsetof(Flight, r) == 0 && offsetof(Fligh
 namespace {
 
 using V = double __attribute__((vector_size(32)));
-using M = long long __attribute__((vector_size(32)));  // lane masks: 0 or -1
+using M = long long __attribute__((vector_size(32)));  // lane masks (0 or -1) and lane indices
 using Line = V __attribute__((may_alias));  // a Flight's half line, read in place of its doubles
 
 inline V splat(double x) { return V{x, x, x, x}; }
-inline V select(M mask, V a, V b) {  // mask ? a : b, lane by lane
-  return reinterpret_cast<V>((reinterpret_cast<M>(a) & mask) | (reinterpret_cast<M>(b) & ~mask));
-}
+
+// The search state of one call: the grain's constants in vector form, and per lane the
+// earliest root so far and the batch position that gave it (-1: none before the horizon).
+struct Lanes {
+  V now, g, half_g, sigma2, zero, never;
+  V rx, ry, rz, vx, vy, vz;
+  V half[3], period[3];
+  V best;
+  M at;
+};
+
 // The nearest periodic image of a separation, as Engine::minimum_image (subtract or add the
 // period once): exact, and a no-op for an axis with half = +inf.
-inline V nearest_image(V d, V half, V period) {
-  const V zero = splat(0.0);
-  d = d - select(d > half, period, zero);
-  return d + select(d < -half, period, zero);
+inline V nearest_image(V d, V half, V period, V zero) {
+  d = d - (d > half ? period : zero);
+  return d + (d < -half ? period : zero);
+}
+
+// Four candidates b[0..3] at batch positions `at`: each Flight is one aligned cache line, read
+// as two vectors (r.x r.y r.z v.x | v.y v.z t -) and transposed into one vector per field; the
+// lanes whose root beats their best so far take it. Images only if `Wrap`.
+template <bool Wrap>
+[[gnu::always_inline]] inline void group(Lanes& s, const Line* b0, const Line* b1, const Line* b2,
+                                         const Line* b3, M at) {
+  const M even = {0, 4, 2, 6}, odd = {1, 5, 3, 7}, low = {0, 1, 4, 5}, high = {2, 3, 6, 7};
+  const V a0 = __builtin_shuffle(b0[0], b1[0], even), a1 = __builtin_shuffle(b0[0], b1[0], odd);
+  const V a2 = __builtin_shuffle(b2[0], b3[0], even), a3 = __builtin_shuffle(b2[0], b3[0], odd);
+  const V brx = __builtin_shuffle(a0, a2, low), brz = __builtin_shuffle(a0, a2, high);
+  const V bry = __builtin_shuffle(a1, a3, low), bvx = __builtin_shuffle(a1, a3, high);
+  const V c0 = __builtin_shuffle(b0[1], b1[1], even), c1 = __builtin_shuffle(b0[1], b1[1], odd);
+  const V c2 = __builtin_shuffle(b2[1], b3[1], even), c3 = __builtin_shuffle(b2[1], b3[1], odd);
+  const V bvy = __builtin_shuffle(c0, c2, low), t = __builtin_shuffle(c0, c2, high);
+  const V bvz = __builtin_shuffle(c1, c3, low);
+  const V dt = s.now - t;  // bring the candidates to now (exact free flight)
+  V dx = s.rx - (brx + bvx * dt);
+  V dy = s.ry - (bry + bvy * dt);
+  V dz = s.rz - (brz + (bvz - s.half_g * dt) * dt);
+  if constexpr (Wrap) {
+    dx = nearest_image(dx, s.half[0], s.period[0], s.zero);
+    dy = nearest_image(dy, s.half[1], s.period[1], s.zero);
+    dz = nearest_image(dz, s.half[2], s.period[2], s.zero);
+  }
+  const V ux = s.vx - bvx, uy = s.vy - bvy, uz = s.vz - (bvz - s.g * dt);
+  // pair_contact_time: rv = r.v, c = |r|^2 - sigma^2, root c / (-rv + sqrt(rv^2 - |v|^2 c)).
+  const V rv = (dx * ux + dy * uy) + dz * uz;
+  const V c = ((dx * dx + dy * dy) + dz * dz) - s.sigma2;
+  const V disc = rv * rv - ((ux * ux + uy * uy) + uz * uz) * c;
+  const M real = disc > s.zero;
+  const V clamped = real ? disc : s.zero;
+  V sqrt_disc;
+  for (int l = 0; l < 4; ++l) sqrt_disc[l] = __builtin_sqrt(clamped[l]);  // one vsqrtpd
+  V root = c / (sqrt_disc - rv);
+  root = root > s.zero ? root : s.zero;  // overlapping by rounding and approaching: now
+  root = (rv < s.zero) & real ? root : s.never;
+  const M earlier = root < s.best;
+  s.best = earlier ? root : s.best;
+  s.at = earlier ? at : s.at;
+}
+
+template <bool Wrap>
+[[gnu::always_inline]] inline void search(Lanes& s, const Flight* grains, const std::int32_t* batch,
+                                          int n) {
+  auto line = [&](int k) { return reinterpret_cast<const Line*>(&grains[batch[k]]); };
+  int k = 0;
+  for (; k + 4 <= n; k += 4)
+    group<Wrap>(s, line(k), line(k + 1), line(k + 2), line(k + 3), M{k, k + 1, k + 2, k + 3});
+  if (k < n) {  // a short last group repeats its first candidate (same root, same position)
+    const int k1 = k + 1 < n ? k + 1 : k, k2 = k + 2 < n ? k + 2 : k;
+    group<Wrap>(s, line(k), line(k1), line(k2), line(k), M{k, k1, k2, k});
+  }
 }
 
 }  // namespace
@@ -37,50 +98,35 @@ __attribute__((target_clones("avx2", "default")))
 EarliestPair earliest_pair_contact(const PairSearch& a, const Flight* grains,
                                    const std::int32_t* batch, int n, double horizon) {
   constexpr double inf = std::numeric_limits<double>::infinity();
-  const V now = splat(a.now), g = splat(a.gravity), half_g = splat(0.5 * a.gravity);
-  const V sigma2 = splat(a.sigma * a.sigma), zero = splat(0.0), never = splat(inf);
-  V half[3], period[3];
+  Lanes s;
+  s.now = splat(a.now);
+  s.g = splat(a.gravity);
+  s.half_g = splat(0.5 * a.gravity);
+  s.sigma2 = splat(a.sigma * a.sigma);
+  s.zero = splat(0.0);
+  s.never = splat(inf);
+  s.rx = splat(a.r.x), s.ry = splat(a.r.y), s.rz = splat(a.r.z);
+  s.vx = splat(a.v.x), s.vy = splat(a.v.y), s.vz = splat(a.v.z);
+  bool wrap = false;
   for (int k = 0; k < 3; ++k) {
-    period[k] = splat(a.period[k]);
-    half[k] = splat(a.period[k] > 0 ? 0.5 * a.period[k] : inf);
+    s.period[k] = splat(a.period[k]);
+    s.half[k] = splat(a.period[k] > 0 ? 0.5 * a.period[k] : inf);
+    wrap = wrap || a.period[k] > 0;
   }
+  s.best = splat(horizon);
+  s.at = M{-1, -1, -1, -1};
+  if (wrap) search<true>(s, grains, batch, n);
+  else search<false>(s, grains, batch, n);
+  // The earliest over the lanes; equal roots go to the earlier batch position, as in a scan of
+  // the batch in order that keeps the first strictly earlier root.
   EarliestPair best{horizon, -1};
-  for (int k = 0; k < n; k += 4) {
-    // Four candidates; a short last group repeats its first one (harmless: same root). Each
-    // Flight is one aligned cache line, read as two vectors (r.x r.y r.z v.x | v.y v.z t -) and
-    // transposed into one vector per field.
-    const Line* b[4];
-    for (int l = 0; l < 4; ++l) b[l] = reinterpret_cast<const Line*>(&grains[batch[k + l < n ? k + l : k]]);
-    const M even = {0, 4, 2, 6}, odd = {1, 5, 3, 7}, low = {0, 1, 4, 5}, high = {2, 3, 6, 7};
-    const V a0 = __builtin_shuffle(b[0][0], b[1][0], even), a1 = __builtin_shuffle(b[0][0], b[1][0], odd);
-    const V a2 = __builtin_shuffle(b[2][0], b[3][0], even), a3 = __builtin_shuffle(b[2][0], b[3][0], odd);
-    const V brx = __builtin_shuffle(a0, a2, low), brz = __builtin_shuffle(a0, a2, high);
-    const V bry = __builtin_shuffle(a1, a3, low), bvx = __builtin_shuffle(a1, a3, high);
-    const V c0 = __builtin_shuffle(b[0][1], b[1][1], even), c1 = __builtin_shuffle(b[0][1], b[1][1], odd);
-    const V c2 = __builtin_shuffle(b[2][1], b[3][1], even), c3 = __builtin_shuffle(b[2][1], b[3][1], odd);
-    const V bvy = __builtin_shuffle(c0, c2, low), t = __builtin_shuffle(c0, c2, high);
-    const V bvz = __builtin_shuffle(c1, c3, low);
-    const V dt = now - t;  // bring the candidates to now (exact free flight)
-    const V dx = nearest_image(a.r.x - (brx + bvx * dt), half[0], period[0]);
-    const V dy = nearest_image(a.r.y - (bry + bvy * dt), half[1], period[1]);
-    const V dz = nearest_image(a.r.z - (brz + (bvz - half_g * dt) * dt), half[2], period[2]);
-    const V ux = a.v.x - bvx, uy = a.v.y - bvy, uz = a.v.z - (bvz - g * dt);
-    // pair_contact_time: rv = r.v, c = |r|^2 - sigma^2, root c / (-rv + sqrt(rv^2 - |v|^2 c)).
-    const V rv = (dx * ux + dy * uy) + dz * uz;
-    const V c = ((dx * dx + dy * dy) + dz * dz) - sigma2;
-    const V disc = rv * rv - ((ux * ux + uy * uy) + uz * uz) * c;
-    const V clamped = select(disc > zero, disc, zero);
-    V s;
-    for (int l = 0; l < 4; ++l) s[l] = __builtin_sqrt(clamped[l]);
-    V root = c / (s - rv);
-    root = select(root > zero, root, zero);  // overlapping by rounding and approaching: now
-    root = select((rv < zero) & (disc > zero), root, never);
-    const M earlier = root < splat(best.dt);
-    if (earlier[0] | earlier[1] | earlier[2] | earlier[3]) [[unlikely]] {
-      for (int l = 0; l < 4 && k + l < n; ++l)
-        if (root[l] < best.dt) best = {root[l], batch[k + l]};
+  long long at = -1;
+  for (int l = 0; l < 4; ++l)
+    if (s.at[l] >= 0 && (s.best[l] < best.dt || (s.best[l] == best.dt && s.at[l] < at))) {
+      best.dt = s.best[l];
+      at = s.at[l];
     }
-  }
+  if (at >= 0) best.slot = batch[at];
   return best;
 }
 

@@ -31,7 +31,9 @@ struct EarliestPair {
 };
 
 // Earliest contact of `grain` with grains[batch[k]], k < n, earlier than `horizon` after now.
-// The caller leaves the grain itself out of the batch.
+// The grain itself may be in the batch: its separation from itself is zero, so it never
+// approaches and never gives a root. An axis with period 0 is searched without images (the
+// caller may pass 0 for an axis where no candidate can be nearer through the boundary).
 EarliestPair earliest_pair_contact(const PairSearch& grain, const Flight* grains,
                                    const std::int32_t* batch, int n, double horizon);
 

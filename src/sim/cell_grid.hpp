@@ -62,13 +62,13 @@ class CellGrid {
            where_.capacity() * sizeof(CellCoord);
   }
 
-  // True if a neighbour cell of cc lies across a periodic boundary (so pairs need the
-  // minimum image) or outside a non-periodic axis.
-  bool near_periodic_edge(const CellCoord& cc) const {
-    const std::int32_t k[3] = {cc.ix, cc.iy, cc.iz};
-    for (int a = 0; a < 3; ++a)
-      if (periodic_[a] && (k[a] == 0 || k[a] == n_[a] - 1)) return true;
-    return false;
+  // Whether separations between a grain in cell cc and the grains of its 27 neighbour cells may
+  // need the nearest periodic image along `axis`: only if a neighbour cell lies across the
+  // periodic boundary, or the axis has so few cells (< 5) that two neighbour cells span half the
+  // box. Otherwise every such separation is below 2 cell sides < L/2 and the image is a no-op.
+  bool needs_image(const CellCoord& cc, int axis) const {
+    const std::int32_t k = axis == 0 ? cc.ix : axis == 1 ? cc.iy : cc.iz;
+    return periodic_[axis] && (n_[axis] < 5 || k == 0 || k == n_[axis] - 1);
   }
 
   // Calls f(j) for every grain in the 27 cells around cc (each cell once).

@@ -369,9 +369,16 @@ void Engine::predict(std::int32_t i) {
 
 void Engine::predict_pairs(std::int32_t i, Event& best) const {
   // The earliest collision of grain i before best.time, if any. Grain i's state is at now.
-  // Candidates are gathered from the cells into batches and searched four at a time.
+  // Candidates are gathered from the cells into batches and searched four at a time; grain i
+  // itself is among them (it never approaches itself), and periodic images are applied only
+  // along axes where the neighbour cells reach across the boundary.
+  const CellCoord& cc = cells_.cell_of(i);
+  auto period = [&](int axis, bool periodic, double L) {
+    return periodic && (brute_force_ || cells_.needs_image(cc, axis)) ? L : 0.0;
+  };
   physics::PairSearch search{g_[i].r, g_[i].v, now_, geo_.gravity, geo_.sigma,
-                             {geo_.walls_x ? 0.0 : geo_.Lx, geo_.walls_y ? 0.0 : geo_.Ly, geo_.Lz}};
+                             {period(0, !geo_.walls_x, geo_.Lx), period(1, !geo_.walls_y, geo_.Ly),
+                              period(2, geo_.Lz > 0, geo_.Lz)}};
   physics::EarliestPair nearest{best.time - now_, -1};
   constexpr int kBatch = 128;
   std::int32_t batch[kBatch];
@@ -382,14 +389,13 @@ void Engine::predict_pairs(std::int32_t i, Event& best) const {
     n = 0;
   };
   auto add = [&](std::int32_t j) {
-    batch[n] = j;
-    n += j != i;
+    batch[n++] = j;
     if (n == kBatch) [[unlikely]] flush();
   };
   if (brute_force_) {
     for (std::int32_t j = 0; j < size(); ++j) add(j);
   } else {
-    cells_.for_each_neighbour(cells_.cell_of(i), add);
+    cells_.for_each_neighbour(cc, add);
   }
   flush();
   if (nearest.slot >= 0)

@@ -5,7 +5,8 @@
 // in test_engine_contact.cpp), applied to each candidate after bringing it to `now` by exact
 // free flight and taking the nearest periodic image. The search must return the same delay bit
 // for bit and the first candidate (in batch order) that reaches it, whatever the batch length
-// (groups of four and a short last group), with or without gravity and periodic images.
+// (groups of four and a short last group), with or without gravity and periodic images, and
+// with the grain itself among the candidates (never its own partner).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -63,7 +64,8 @@ TEST(PairSearch, MatchesTheScalarSolverBitForBit) {
     a.gravity = trial % 2 ? 1.0 : 0.0;
     a.sigma = 1.0;
     a.period[0] = trial % 3 ? L : 0.0;
-    a.period[1] = L;
+    a.period[1] = trial % 7 == 0 ? 0.0 : L;  // every 7th: no periodic axis (the image-free loop)
+    if (trial % 7 == 0) a.period[0] = 0.0;
     a.period[2] = trial % 5 == 0 ? L : 0.0;
     a.r = {L / 2 + 3 * u(rng), L / 2 + 3 * u(rng), L / 2 + 3 * u(rng)};
     a.v = {u(rng), u(rng), u(rng)};
@@ -78,11 +80,17 @@ TEST(PairSearch, MatchesTheScalarSolverBitForBit) {
       b.v = {u(rng), u(rng), u(rng)};
       batch[k] = n - 1 - k;
     }
+    if (trial % 4 == 1) {  // the grain itself among the candidates: it never gives a root
+      grains.push_back({a.r, a.v, a.now});
+      batch.insert(batch.begin() + trial % n, n);
+    }
     for (const double horizon : {kNever, 1.0, 0.05}) {
       const EarliestPair want = scalar_reference(a, grains, batch, horizon);
-      const EarliestPair got = earliest_pair_contact(a, grains.data(), batch.data(), n, horizon);
+      const EarliestPair got = earliest_pair_contact(a, grains.data(), batch.data(),
+                                                     static_cast<int>(batch.size()), horizon);
       ASSERT_EQ(got.slot, want.slot) << "trial " << trial << " horizon " << horizon;
       ASSERT_EQ(got.dt, want.dt) << "trial " << trial;  // the same double, not just close
+      ASSERT_NE(got.slot, n) << "trial " << trial;      // never the grain itself
       found += got.slot >= 0;
       overlapping += got.slot >= 0 && got.dt == 0.0;
     }
