@@ -25,7 +25,7 @@ void CellGrid::build(const Spec& spec, std::int32_t n_grains) {
   int k = 0;
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) offsets_[k++] = (dz * n_[1] + dy) * n_[0] + dx;
+      rows_[k++] = (dz * n_[1] + dy) * n_[0];
   for (int a = 0; a < 3; ++a) {
     near_[a].assign(n_[a], Neighbours{});
     for (std::int32_t k = 0; k < n_[a]; ++k) {

@@ -76,9 +76,17 @@ class CellGrid {
   void for_each_neighbour(const CellCoord& cc, F&& f) const {
     if (cc.ix > 0 && cc.ix < n_[0] - 1 && cc.iy > 0 && cc.iy < n_[1] - 1 && cc.iz > 0 &&
         cc.iz < n_[2] - 1) {
-      // Interior cell: fixed offsets, no wrapping.
-      for (const std::int32_t off : offsets_)
-        for (std::int32_t j = head_[cc.c + off]; j >= 0; j = next_[j]) f(j);
+      // Interior cell: fixed offsets, no wrapping. The 27 list heads are read first, as
+      // independent loads, before the lists are walked.
+      std::int32_t first[27];
+      for (int r = 0; r < 9; ++r) {  // nine rows of three cells, contiguous in x
+        const std::int32_t* row = &head_[cc.c + rows_[r] - 1];
+        first[3 * r] = row[0];
+        first[3 * r + 1] = row[1];
+        first[3 * r + 2] = row[2];
+      }
+      for (const std::int32_t h : first)
+        for (std::int32_t j = h; j >= 0; j = next_[j]) f(j);
       return;
     }
     // Boundary cell: the neighbour rows come from per-axis tables (wrapped or cut).
@@ -104,7 +112,7 @@ class CellGrid {
   std::array<double, 3> w_{1, 1, 1};
   std::array<double, 3> origin_{0, 0, 0};
   std::array<bool, 3> periodic_{true, true, true};
-  std::array<std::int32_t, 27> offsets_{};  // linear offsets of the 27 neighbours
+  std::array<std::int32_t, 9> rows_{};  // linear offsets of the 9 neighbour rows (dx = 0)
   std::vector<std::int32_t> head_, next_, prev_;
   std::vector<CellCoord> where_;
 };

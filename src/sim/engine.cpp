@@ -389,6 +389,7 @@ void Engine::predict_pairs(std::int32_t i, Event& best) const {
     n = 0;
   };
   auto add = [&](std::int32_t j) {
+    __builtin_prefetch(&g_[j]);  // the kernel reads it soon: start the load now
     batch[n++] = j;
     if (n == kBatch) [[unlikely]] flush();
   };
