@@ -71,34 +71,35 @@ class CellGrid {
     return periodic_[axis] && (n_[axis] < 5 || k == 0 || k == n_[axis] - 1);
   }
 
-  // Calls f(j) for every grain in the 27 cells around cc (each cell once).
+  // Calls f(j) for every grain in the 27 cells around cc (each cell once). The list heads are
+  // read first, as independent loads, then the lists are walked.
   template <class F>
   void for_each_neighbour(const CellCoord& cc, F&& f) const {
+    std::int32_t first[27];
+    int cells = 0;
     if (cc.ix > 0 && cc.ix < n_[0] - 1 && cc.iy > 0 && cc.iy < n_[1] - 1 && cc.iz > 0 &&
         cc.iz < n_[2] - 1) {
-      // Interior cell: fixed offsets, no wrapping. The 27 list heads are read first, as
-      // independent loads, before the lists are walked.
-      std::int32_t first[27];
-      for (int r = 0; r < 9; ++r) {  // nine rows of three cells, contiguous in x
+      // Interior cell: nine rows of three cells contiguous in x, at fixed offsets.
+      for (int r = 0; r < 9; ++r) {
         const std::int32_t* row = &head_[cc.c + rows_[r] - 1];
         first[3 * r] = row[0];
         first[3 * r + 1] = row[1];
         first[3 * r + 2] = row[2];
       }
-      for (const std::int32_t h : first)
-        for (std::int32_t j = h; j >= 0; j = next_[j]) f(j);
-      return;
+      cells = 27;
+    } else {
+      // Boundary cell: the neighbour rows come from per-axis tables (wrapped or cut).
+      const Neighbours& xs = near_[0][cc.ix];
+      const Neighbours& ys = near_[1][cc.iy];
+      const Neighbours& zs = near_[2][cc.iz];
+      for (int a = 0; a < zs.n; ++a)
+        for (int b = 0; b < ys.n; ++b) {
+          const std::int32_t* row = &head_[(zs.k[a] * n_[1] + ys.k[b]) * n_[0]];
+          for (int c = 0; c < xs.n; ++c) first[cells++] = row[xs.k[c]];
+        }
     }
-    // Boundary cell: the neighbour rows come from per-axis tables (wrapped or cut).
-    const Neighbours& xs = near_[0][cc.ix];
-    const Neighbours& ys = near_[1][cc.iy];
-    const Neighbours& zs = near_[2][cc.iz];
-    for (int a = 0; a < zs.n; ++a)
-      for (int b = 0; b < ys.n; ++b) {
-        const std::int32_t row = (zs.k[a] * n_[1] + ys.k[b]) * n_[0];
-        for (int c = 0; c < xs.n; ++c)
-          for (std::int32_t j = head_[row + xs.k[c]]; j >= 0; j = next_[j]) f(j);
-      }
+    for (int k = 0; k < cells; ++k)
+      for (std::int32_t j = first[k]; j >= 0; j = next_[j]) f(j);
   }
 
  private:
