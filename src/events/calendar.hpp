@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/huge_pages.hpp"
+
 namespace osc::events {
 
 class Calendar {
@@ -40,8 +42,8 @@ class Calendar {
     pos_[s.grain] = k;
   }
 
-  std::vector<Slot> heap_;         // heap position -> (time, grain)
-  std::vector<std::int32_t> pos_;  // grain -> heap position
+  HugeVector<Slot> heap_;         // heap position -> (time, grain)
+  HugeVector<std::int32_t> pos_;  // grain -> heap position
 };
 
 }  // namespace osc::events

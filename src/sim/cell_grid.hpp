@@ -8,6 +8,7 @@
 #include <limits>
 #include <vector>
 
+#include "core/huge_pages.hpp"
 #include "core/vec3.hpp"
 
 namespace osc::sim {
@@ -114,8 +115,8 @@ class CellGrid {
   std::array<double, 3> origin_{0, 0, 0};
   std::array<bool, 3> periodic_{true, true, true};
   std::array<std::int32_t, 9> rows_{};  // linear offsets of the 9 neighbour rows (dx = 0)
-  std::vector<std::int32_t> head_, next_, prev_;
-  std::vector<CellCoord> where_;
+  HugeVector<std::int32_t> head_, next_, prev_;
+  HugeVector<CellCoord> where_;
 };
 
 }  // namespace osc::sim

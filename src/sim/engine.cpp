@@ -155,7 +155,10 @@ Engine::Engine(const Geometry& geometry, const Materials& materials, const physi
   const auto n = static_cast<std::int32_t>(state.r.size());
   g_.resize(n);
   for (std::int32_t i = 0; i < n; ++i) g_[i] = {state.r[i], state.v[i], state.time};
-  w_ = state.w.empty() ? std::vector<Vec3>(n) : state.w;
+  if (!state.w.empty() && static_cast<std::int32_t>(state.w.size()) != n)
+    throw std::invalid_argument("Engine: the state has spins for a different number of grains");
+  w_.assign(n, Vec3{});
+  if (!state.w.empty()) std::copy(state.w.begin(), state.w.end(), w_.begin());
   id_.resize(n);
   for (std::int32_t i = 0; i < n; ++i) id_[i] = i;
   count_.assign(n, 0);

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/config.hpp"
+#include "core/huge_pages.hpp"
 #include "core/snapshot.hpp"
 #include "core/vec3.hpp"
 #include "events/calendar.hpp"
@@ -160,11 +161,12 @@ class Engine {
 
   // Grains live in slots sorted by cell at every synchronisation (memory locality); id_ maps a
   // slot to the grain's id, the index users see.
-  std::vector<Grain> g_;
+  // The hot arrays are in huge pages (core/huge_pages.hpp).
+  HugeVector<Grain> g_;
   std::vector<std::int32_t> id_;
-  std::vector<Vec3> w_;                 // spins
-  std::vector<std::uint32_t> count_;    // event counters (stale detection)
-  std::vector<events::Event> ev_;       // the pending event of each grain
+  HugeVector<Vec3> w_;                  // spins
+  HugeVector<std::uint32_t> count_;     // event counters (stale detection)
+  HugeVector<events::Event> ev_;        // the pending event of each grain
   std::vector<double> last_collision_;  // TC model
   events::Calendar calendar_;
   CellGrid cells_;
