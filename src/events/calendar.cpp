@@ -22,15 +22,21 @@ void Calendar::sift_up(std::int32_t k) {
 }
 
 void Calendar::sift_down(std::int32_t k) {
-  const std::int32_t n = size();
+  // Bottom-up (Wegener): a later key usually sinks to the bottom, so move the earlier child up
+  // all the way to a leaf (one comparison per level), then climb back to where the key belongs
+  // (usually a step or two).
+  const std::int32_t n = size(), start = k;
   const Slot s = heap_[k];
-  while (true) {
-    std::int32_t child = 2 * k + 1;
-    if (child >= n) break;
+  for (std::int32_t child = 2 * k + 1; child < n; child = 2 * k + 1) {
     if (child + 1 < n && heap_[child + 1].time < heap_[child].time) ++child;
-    if (!(heap_[child].time < s.time)) break;
     place(k, heap_[child]);
     k = child;
+  }
+  while (k > start) {
+    const std::int32_t parent = (k - 1) >> 1;
+    if (!(s.time < heap_[parent].time)) break;
+    place(k, heap_[parent]);
+    k = parent;
   }
   place(k, s);
 }
