@@ -10,19 +10,8 @@
 # and the rows of timeseries/plate_collisions_by_phase sum to plate_collisions. `--every 2`
 # halves the frames; a directory that is not a run, and a run without trajectory, exit 2.
 # Takes a few seconds.
-set -u
-OSC=${1:?usage: test_analyze.sh <oscillon binary> <source dir>}
-SRC=${2:?usage: test_analyze.sh <oscillon binary> <source dir>}
-PY=/usr/bin/python3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-export PYTHONDONTWRITEBYTECODE=1
-failures=0
-pass() { echo "PASS: $1"; }
-fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
-die() { echo "FAIL: $1"; echo "test_analyze: aborted"; exit 1; }
-
-[ -x "$OSC" ] || die "oscillon binary '$OSC' is missing or not executable"
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+e2e_init test_analyze "$@"
 [ -x "$PY" ] || die "$PY not found (the checks need Debian's python3 with numpy, h5py, gsd)"
 "$PY" -c 'import numpy, h5py, gsd.hoomd' 2>/dev/null || die "$PY lacks numpy, h5py or gsd"
 
@@ -171,8 +160,4 @@ if [ $rc -eq 2 ] && grep -q "gsd_every = 0" <<<"$out"; then pass "run without tr
 else fail "run without trajectory: rc=$rc, '$out'"; fi
 [ ! -e "$work/nogsd/analysis.h5" ] || fail "a refused analyze wrote analysis.h5"
 
-if [ $failures -ne 0 ]; then
-  echo "test_analyze: $failures failure(s)"
-  exit 1
-fi
-echo "test_analyze: all passed"
+e2e_finish

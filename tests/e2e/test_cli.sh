@@ -6,14 +6,8 @@
 # a run killed with SIGKILL resumes from its last checkpoint, its outputs still open, and it
 # also ends bit-identical; GSD opens with python3-gsd and HDF5 with h5py; a staged run changes
 # its parameters exactly at the stage boundary.
-set -u
-OSC=$1
-PY=/usr/bin/python3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-pass() { echo "PASS: $1"; }
-fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+e2e_init test_cli "$@"
 
 expect_refusal() {  # name, expected text, command...
   local name=$1 text=$2; shift 2
@@ -176,5 +170,4 @@ for sub in run resume check bench; do
 done
 "$OSC" --version | grep -q oscillon && pass "--version" || fail "--version"
 
-if [ $failures -ne 0 ]; then echo "$failures e2e check(s) failed"; exit 1; fi
-echo "all e2e checks passed"
+e2e_finish

@@ -12,19 +12,8 @@
 # plus: every run directory's status.json says finished, and a second invocation starts no
 # oscillon process (finished runs are skipped). Exits non-zero with a message naming the failed
 # fact.
-set -u
-OSC=${1:?usage: test_paper_quick.sh <oscillon binary> <source dir>}
-SRC=${2:?usage: test_paper_quick.sh <oscillon binary> <source dir>}
-PY=/usr/bin/python3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-export MPLBACKEND=Agg MPLCONFIGDIR="$work/mpl" PYTHONDONTWRITEBYTECODE=1
-failures=0
-pass() { echo "PASS: $1"; }
-fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
-die() { echo "FAIL: $1"; echo "test_paper_quick: aborted"; exit 1; }
-
-[ -x "$OSC" ] || die "oscillon binary '$OSC' is missing or not executable"
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+e2e_init test_paper_quick "$@"
 [ -f "$SRC/python/paper.py" ] || die "$SRC/python/paper.py not found"
 [ -x "$PY" ] || die "$PY not found (the pipeline needs Debian's python3 with numpy, matplotlib, h5py)"
 
@@ -101,9 +90,5 @@ else
   fail "the second invocation (exit status $rc2) started runs again or failed"
 fi
 
-if [ $failures -ne 0 ]; then
-  echo "test_paper_quick: $failures check(s) failed (pipeline log: last lines below)"
-  tail -n 20 "$work/pipeline.log"
-  exit 1
-fi
-echo "test_paper_quick: all checks passed"
+e2e_on_failure() { echo "pipeline log, last lines:"; tail -n 20 "$work/pipeline.log"; }
+e2e_finish

@@ -6,19 +6,8 @@
 # is non-empty and is a PNG; summary.csv has its header and one row per stage; results.h5 opens
 # with h5py and holds the groups the plots read; trajectory.gsd opens with
 # gsd.hoomd.open(path, 'rb') and its lab coordinates lie in the box. Takes a few seconds.
-set -u
-OSC=${1:?usage: test_plots.sh <oscillon binary> <source dir>}
-SRC=${2:?usage: test_plots.sh <oscillon binary> <source dir>}
-PY=/usr/bin/python3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-export MPLBACKEND=Agg MPLCONFIGDIR="$work/mpl" PYTHONDONTWRITEBYTECODE=1
-failures=0
-pass() { echo "PASS: $1"; }
-fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
-die() { echo "FAIL: $1"; echo "test_plots: aborted"; exit 1; }
-
-[ -x "$OSC" ] || die "oscillon binary '$OSC' is missing or not executable"
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+e2e_init test_plots "$@"
 [ -f "$SRC/python/plot_run.py" ] || die "$SRC/python/plot_run.py not found"
 [ -x "$PY" ] || die "$PY not found (the plots need Debian's python3 with numpy, matplotlib, h5py, gsd)"
 missing=$("$PY" -c '
@@ -142,8 +131,4 @@ assert list(r.hydro()) == ['frictional', 'higher-3.4'], list(r.hydro())
 print('ok')" 2>&1)
 [ "$check" = ok ] && pass "oscillon_io reads the run" || fail "oscillon_io: $check"
 
-if [ $failures -ne 0 ]; then
-  echo "test_plots: $failures check(s) failed"
-  exit 1
-fi
-echo "test_plots: all checks passed"
+e2e_finish

@@ -18,17 +18,8 @@
 #     also ends with those results;
 #   * --slurm writes a job array script whose task runs exactly its point; --summary-only then
 #     makes the summary.
-set -u
-OSC=${1:?usage: test_sweep.sh <oscillon binary> <source dir>}
-SRC=${2:?usage: test_sweep.sh <oscillon binary> <source dir>}
-PY=/usr/bin/python3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-export MPLBACKEND=Agg MPLCONFIGDIR="$work/mpl" PYTHONDONTWRITEBYTECODE=1
-failures=0
-pass() { echo "PASS: $1"; }
-fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
-t_start=$(date +%s)
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+e2e_init test_sweep "$@"
 
 cat > "$work/sweep.toml" <<'TOML'
 # 4 tiny runs: Gamma x f*
@@ -228,6 +219,4 @@ out=$("$OSC" sweep "$work/changed.toml" -o "$work/ref" -q 2>&1); rc=$?
 [ $rc -eq 2 ] && grep -q "holds runs that are not the points" <<<"$out" && pass "a directory of another sweep is refused" \
   || fail "changed sweep: rc=$rc $out"
 
-echo "test_sweep: $(( $(date +%s) - t_start )) s"
-if [ $failures -ne 0 ]; then echo "$failures sweep check(s) failed"; exit 1; fi
-echo "all sweep checks passed"
+e2e_finish

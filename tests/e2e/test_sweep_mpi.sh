@@ -6,17 +6,10 @@
 # Exits 77 (ctest: skipped) when mpirun is not installed or the binary was built without MPI.
 # As root OpenMPI's mpirun needs --allow-run-as-root; --oversubscribe lets 2 ranks run on a
 # machine with fewer cores. Both are given here, by the test, not asked of the user.
-set -u
-OSC=${1:?usage: test_sweep_mpi.sh <oscillon binary> <source dir>}
-PY=/usr/bin/python3
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+e2e_init test_sweep_mpi "$@"
 if ! command -v mpirun > /dev/null 2>&1; then echo "SKIP: mpirun not found (apt-get install openmpi-bin)"; exit 77; fi
 if "$OSC" --version | grep -q "no MPI"; then echo "SKIP: $OSC was built without MPI (install libopenmpi-dev, rebuild)"; exit 77; fi
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-pass() { echo "PASS: $1"; }
-fail() { echo "FAIL: $1"; failures=$((failures + 1)); }
-t_start=$(date +%s)
 MPIRUN=(mpirun --oversubscribe)
 [ "$(id -u)" -eq 0 ] && MPIRUN+=(--allow-run-as-root)
 
@@ -65,6 +58,4 @@ timeout 120 "${MPIRUN[@]}" -n 2 "$OSC" sweep "$work/sweep.toml" -o "$work/mpi" -
 [ $rc -eq 0 ] && grep -q "4 finished earlier" "$work/mpi2.out" && ! grep -q "start  " "$work/mpi2.out" \
   && pass "a second mpirun redoes nothing" || fail "second mpirun: rc=$rc $(cat "$work/mpi2.out")"
 
-echo "test_sweep_mpi: $(( $(date +%s) - t_start )) s"
-if [ $failures -ne 0 ]; then echo "$failures MPI sweep check(s) failed"; exit 1; fi
-echo "all MPI sweep checks passed"
+e2e_finish
