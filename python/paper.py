@@ -1065,6 +1065,10 @@ def fnum(x, digits=2) -> str:
     return f"{x:.{digits}f}" if finite(x) else "—"
 
 
+def fbox(x) -> str:  # a box side: 200, 10.05
+    return f"{x:.6g}" if finite(x) else "—"
+
+
 class Report:
     def __init__(self):
         self.lines: List[str] = []
@@ -1425,22 +1429,27 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
     R.add(*sec)
     # Runs table.
     R.add("## Runs", "",
-          "Wall time: measured around each `oscillon` process by the pipeline (summed over "
-          "sessions when a run was resumed; from `timings.json`); collisions/s: all collisions "
-          "of the time series (pair + plate + wall) divided by that wall time.", "",
+          "Wall time: the run's own computing time as of its last checkpoint (`wall_s` of its "
+          "status.json, summed over the sessions when a run was resumed; the pipeline's "
+          "`timings.json` when there is none); collisions/s: all collisions of the time series "
+          "(pair + plate + wall) divided by that wall time.", "",
           "| run | what | run file and overrides | N | box | H/σ | cycles | state | wall / s | collisions | collisions/s |",
           "|---|---|---|---|---|---|---|---|---|---|---|")
     tot_wall = 0.0
     for r in runs:
         info = results["info"].get(r.name) or {}
+        # The run's own computing time (status.json: summed over its sessions, as of its last
+        # checkpoint, like the collisions); the pipeline's process timings when there is none
+        # (those also count attempts whose directory was later removed and redone).
+        st_wall = read_json(os.path.join(pipe.dir(r), "status.json")).get("wall_s")
         tim = pipe.timings.get(r.name, {}).get("sessions", [])
-        wall = sum(s["wall_s"] for s in tim) if tim else nan()
+        wall = float(st_wall) if st_wall else (sum(s["wall_s"] for s in tim) if tim else nan())
         tot_wall += wall if finite(wall) else 0
         coll = info.get("collisions", nan())
         rate = coll / wall if finite(coll) and finite(wall) and wall > 0 else nan()
         sets = " ".join(f"`{s}`" for s in r.sets) + (f" (initial state: `{r.start_from}`)" if r.start_from else "")
         R.add(f"| `{r.name}` | {r.what} | `{r.file}` {sets} | {info.get('N', '—')} | "
-              f"{fnum(info.get('Lx', nan()), 0)}×{fnum(info.get('Ly', nan()), 0)} | {fnum(info.get('H', nan()))} | "
+              f"{fbox(info.get('Lx', nan()))}×{fbox(info.get('Ly', nan()))} | {fnum(info.get('H', nan()))} | "
               f"{info.get('cycles_done', '—')}/{info.get('cycles', '—')} | {states[r.name]} | "
               f"{fnum(wall, 1)} | {fmt(coll, 3)} | {fmt(rate, 3)} |")
     R.add("", f"Sum of the runs' wall times: {tot_wall:.0f} s ({tot_wall / 3600:.2f} h of one core "
