@@ -40,8 +40,9 @@ inline V nearest_image(V d, V half, V period, V zero) {
 
 // Four candidates b[0..3] at batch positions `at`: each Flight is one aligned cache line, read
 // as two vectors (r.x r.y r.z v.x | v.y v.z t -) and transposed into one vector per field; the
-// lanes whose root beats their best so far take it. Images only if `Wrap`.
-template <bool Wrap>
+// lanes whose root beats their best so far take it. Images only along the axes whose bit is set
+// in `Wrap` (1 = x, 2 = y, 4 = z).
+template <int Wrap>
 [[gnu::always_inline]] inline void group(Lanes& s, const Line* b0, const Line* b1, const Line* b2,
                                          const Line* b3, M at) {
   const M even = {0, 4, 2, 6}, odd = {1, 5, 3, 7}, low = {0, 1, 4, 5}, high = {2, 3, 6, 7};
@@ -57,11 +58,9 @@ template <bool Wrap>
   V dx = s.rx - (brx + bvx * dt);
   V dy = s.ry - (bry + bvy * dt);
   V dz = s.rz - (brz + (bvz - s.half_g * dt) * dt);
-  if constexpr (Wrap) {
-    dx = nearest_image(dx, s.half[0], s.period[0], s.zero);
-    dy = nearest_image(dy, s.half[1], s.period[1], s.zero);
-    dz = nearest_image(dz, s.half[2], s.period[2], s.zero);
-  }
+  if constexpr (Wrap & 1) dx = nearest_image(dx, s.half[0], s.period[0], s.zero);
+  if constexpr (Wrap & 2) dy = nearest_image(dy, s.half[1], s.period[1], s.zero);
+  if constexpr (Wrap & 4) dz = nearest_image(dz, s.half[2], s.period[2], s.zero);
   const V ux = s.vx - bvx, uy = s.vy - bvy, uz = s.vz - (bvz - s.g * dt);
   // pair_contact_time: rv = r.v, c = |r|^2 - sigma^2, root c / (-rv + sqrt(rv^2 - |v|^2 c)).
   const V rv = (dx * ux + dy * uy) + dz * uz;
@@ -79,7 +78,7 @@ template <bool Wrap>
   s.at = earlier ? at : s.at;
 }
 
-template <bool Wrap>
+template <int Wrap>
 [[gnu::always_inline]] inline void search(Lanes& s, const Flight* grains, const std::int32_t* batch,
                                           int n) {
   auto line = [&](int k) { return reinterpret_cast<const Line*>(&grains[batch[k]]); };
@@ -107,16 +106,24 @@ EarliestPair earliest_pair_contact(const PairSearch& a, const Flight* grains,
   s.never = splat(inf);
   s.rx = splat(a.r.x), s.ry = splat(a.r.y), s.rz = splat(a.r.z);
   s.vx = splat(a.v.x), s.vy = splat(a.v.y), s.vz = splat(a.v.z);
-  bool wrap = false;
+  int wrap = 0;  // the axes that need images, one bit each
   for (int k = 0; k < 3; ++k) {
     s.period[k] = splat(a.period[k]);
     s.half[k] = splat(a.period[k] > 0 ? 0.5 * a.period[k] : inf);
-    wrap = wrap || a.period[k] > 0;
+    if (a.period[k] > 0) wrap |= 1 << k;
   }
   s.best = splat(horizon);
   s.at = M{-1, -1, -1, -1};
-  if (wrap) search<true>(s, grains, batch, n);
-  else search<false>(s, grains, batch, n);
+  switch (wrap) {
+    case 0: search<0>(s, grains, batch, n); break;
+    case 1: search<1>(s, grains, batch, n); break;
+    case 2: search<2>(s, grains, batch, n); break;
+    case 3: search<3>(s, grains, batch, n); break;
+    case 4: search<4>(s, grains, batch, n); break;
+    case 5: search<5>(s, grains, batch, n); break;
+    case 6: search<6>(s, grains, batch, n); break;
+    default: search<7>(s, grains, batch, n);
+  }
   // The earliest over the lanes; equal roots go to the earlier batch position, as in a scan of
   // the batch in order that keeps the first strictly earlier root.
   EarliestPair best{horizon, -1};

@@ -63,10 +63,8 @@ TEST(PairSearch, MatchesTheScalarSolverBitForBit) {
     a.now = 10.0;
     a.gravity = trial % 2 ? 1.0 : 0.0;
     a.sigma = 1.0;
-    a.period[0] = trial % 3 ? L : 0.0;
-    a.period[1] = trial % 7 == 0 ? 0.0 : L;  // every 7th: no periodic axis (the image-free loop)
-    if (trial % 7 == 0) a.period[0] = 0.0;
-    a.period[2] = trial % 5 == 0 ? L : 0.0;
+    for (int k = 0; k < 3; ++k)  // every set of periodic axes (each has its own loop)
+      a.period[k] = (trial / 3) >> k & 1 ? L : 0.0;
     a.r = {L / 2 + 3 * u(rng), L / 2 + 3 * u(rng), L / 2 + 3 * u(rng)};
     a.v = {u(rng), u(rng), u(rng)};
     const int n = 1 + trial % 23;  // every remainder modulo 4
