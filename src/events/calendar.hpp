@@ -1,8 +1,15 @@
 #pragma once
-// Event calendar: an indexed binary min-heap of grains keyed by the time of their one pending
-// event. Each heap slot holds its key next to the grain index, so sifting reads one array.
-// update() moves a grain's entry in O(log N); top() is O(1).
+// Event calendar: the grains keyed by the time of their one pending event, as a calendar queue
+// (time buckets; Brown 1988, Paul 2007). The keys of the current bucket sit in a small indexed
+// binary heap; each later bucket of the year is an intrusive doubly linked list; keys beyond the
+// year wait in an overflow list. When the heap runs empty the next non-empty bucket is poured
+// into it, and when the year runs out (or the current bucket holds too many keys) the buckets are
+// laid out afresh from the keys themselves. update() is O(1) on average, top() O(1).
+//
+// Buckets are chosen by floor((t - base) / width), which is monotone in t: every key in a later
+// bucket is >= every key in an earlier one, so the heap's minimum is the calendar's minimum.
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "core/huge_pages.hpp"
@@ -14,36 +21,57 @@ class Calendar {
   // All n grains, every key +infinity until updated.
   void reset(std::int32_t n);
 
-  std::int32_t top() const { return heap_[0].grain; }
-  double top_time() const { return heap_[0].time; }
-  double time_of(std::int32_t i) const { return heap_[pos_[i]].time; }
-  std::int32_t size() const { return static_cast<std::int32_t>(heap_.size()); }
+  // A grain with the earliest key (any grain while every key is +infinity).
+  std::int32_t top() const { return heap_.empty() ? 0 : heap_[0].grain; }
+  double top_time() const { return heap_.empty() ? kInfinity : heap_[0].time; }
+  double time_of(std::int32_t i) const { return entry_[i].time; }
+  std::int32_t size() const { return static_cast<std::int32_t>(entry_.size()); }
   std::size_t memory_bytes() const {
-    return heap_.capacity() * sizeof(Slot) + pos_.capacity() * sizeof(std::int32_t);
+    return entry_.capacity() * sizeof(Entry) + head_.capacity() * sizeof(std::int32_t) +
+           heap_.capacity() * sizeof(Slot);
   }
 
-  void update(std::int32_t i, double t) {
-    const std::int32_t k = pos_[i];
-    const double old = heap_[k].time;
-    heap_[k].time = t;
-    if (t < old) sift_up(k);
-    else sift_down(k);
-  }
+  void update(std::int32_t i, double t);
 
  private:
+  static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  // Where a grain's key is kept: nowhere (+infinity), the heap, or the list of bucket >= 0 (the
+  // overflow list is bucket buckets_).
+  static constexpr std::int32_t kNowhere = -1, kInHeap = -2;
+  struct Entry {
+    double time = kInfinity;
+    std::int32_t where = kNowhere;
+    std::int32_t next = -1;  // in a list: the next grain; in the heap: the heap position
+    std::int32_t prev = -1;  // in a list: the previous grain (-1: the list's head)
+  };
   struct Slot {
     double time;
     std::int32_t grain;
   };
+
+  std::int32_t bucket_of(double t) const;
+  void place(std::int32_t i, double t);
+  void unlink(std::int32_t i);
+  void push_front(std::int32_t i, std::int32_t bucket);
+  void heap_push(std::int32_t i);
+  void heap_erase(std::int32_t k);
+  void heap_fix(std::int32_t k);  // restore order around slot k after its key changed
   void sift_up(std::int32_t k);
   void sift_down(std::int32_t k);
-  void place(std::int32_t k, const Slot& s) {
+  void heap_put(std::int32_t k, const Slot& s) {
     heap_[k] = s;
-    pos_[s.grain] = k;
+    entry_[s.grain].next = k;
   }
+  void refill();   // after the heap ran empty: pour in the next bucket, or lay out a new year
+  void lay_out();  // new base and width from every finite key, and every key in its bucket
 
-  HugeVector<Slot> heap_;         // heap position -> (time, grain)
-  HugeVector<std::int32_t> pos_;  // grain -> heap position
+  HugeVector<Entry> entry_;         // per grain
+  HugeVector<std::int32_t> head_;   // first grain of each bucket's list; head_[buckets_]: overflow
+  std::vector<Slot> heap_;          // the current bucket (and any key earlier than it)
+  std::int32_t buckets_ = 1;        // buckets in a year
+  std::int32_t current_ = 0;        // the bucket the heap holds
+  double base_ = 0.0, width_ = 1.0, inv_width_ = 1.0;
+  std::size_t max_heap_ = 64;       // lay out anew when the heap grows past this
 };
 
 }  // namespace osc::events

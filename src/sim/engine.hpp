@@ -4,7 +4,7 @@
 //
 //  - Local clocks: a grain's stored state is valid at its own time t; it is advanced only when an
 //    event involves it.
-//  - One pending event per grain in an indexed heap; stale collisions are detected by the
+//  - One pending event per grain in a calendar queue; stale collisions are detected by the
 //    partner's event counter (Smallenburg 2022).
 //  - Cell lists: axis-aligned cells of side >= sigma; crossings are the only virtual events.
 //  - Synchronisation points (synchronize()) bring every grain to the same time, rebuild the grid

@@ -1,11 +1,12 @@
 // Tests of osc::physics::Drive (the sinusoidal plate motion) and osc::events::Calendar (the
-// indexed min-heap of pending event times).
+// calendar queue of pending event times: time buckets, a heap for the current one, an overflow).
 //
 // References:
 //  * Drive: the convention written in src/physics/drive.hpp, z_plate(t) = A sin(phase(t)),
 //    phase(t) = phase_ref + 2 pi f (t - t_ref), hence v = A w cos(phase), a = -A w^2 sin(phase),
 //    and Gamma = A (2 pi f)^2 / g (paper Sec. II) is the peak acceleration over g.
-//  * Calendar: a brute-force minimum over all keys (std::min_element) after every operation.
+//  * Calendar: a brute-force minimum over all keys (std::min_element, or an ordered std::set of
+//    (time, grain) for the large cases) after every operation.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +14,8 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <set>
+#include <utility>
 #include <vector>
 
 #include "events/calendar.hpp"
@@ -258,4 +261,89 @@ TEST(EngineCalendar, DrainInOrderWithTies) {
   }
   EXPECT_EQ(c.top_time(), kInf);
   for (int i = 0; i < n; ++i) EXPECT_EQ(c.time_of(i), kInf);
+}
+
+// The engine's pattern at its size: take the earliest grain, give it a later key (delays spread
+// exponentially, as pending events are), now and then also move a second grain (a partner) and
+// drop one to infinity. The event rate changes by 10^3 twice (an impact and a flight phase of
+// a driven layer), so the buckets are laid out afresh for each, and one key sits far ahead.
+// Reference: an ordered set of (time, grain), checked after every operation.
+TEST(EngineCalendar, EventLoopWithChangingRatesMatchesAnOrderedSet) {
+  std::mt19937_64 rng(7);
+  std::exponential_distribution<double> delay(1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 20000;
+  Calendar c;
+  c.reset(n);
+  std::vector<double> key(n, kInf);
+  std::set<std::pair<double, int>> ref;
+  auto set_key = [&](int i, double t) {
+    if (key[i] < kInf) ref.erase({key[i], i});
+    key[i] = t;
+    if (t < kInf) ref.insert({t, i});
+    c.update(i, t);
+  };
+  auto check_top = [&] {
+    const double want = ref.empty() ? kInf : ref.begin()->first;
+    ASSERT_EQ(c.top_time(), want);
+    ASSERT_EQ(key[c.top()], want);
+  };
+  for (int i = 0; i < n; ++i) set_key(i, 0.01 * delay(rng));
+  set_key(n - 1, 1e6);  // far ahead of everything else
+  double now = 0.0, scale = 0.01;
+  for (int step = 0; step < 300000; ++step) {
+    if (step == 100000) scale = 10.0;   // flight: events 10^3 times rarer
+    if (step == 200000) scale = 0.01;   // impact: 10^3 times more frequent again
+    const int i = c.top();
+    const double t = c.top_time();
+    ASSERT_GE(t, now);
+    now = t;
+    set_key(i, now + scale * delay(rng));
+    const double r = u(rng);
+    if (r < 0.5) {  // a partner, anywhere in the calendar, gets a new key (earlier or later)
+      const int j = static_cast<int>(u(rng) * (n - 1)) % (n - 1);
+      set_key(j, now + scale * delay(rng));
+    } else if (r < 0.51) {
+      set_key(static_cast<int>(u(rng) * (n - 1)) % (n - 1), kInf);  // no event ahead
+    }
+    check_top();
+    if (HasFatalFailure()) return;
+  }
+  for (int i = 0; i < n; ++i) ASSERT_EQ(c.time_of(i), key[i]);
+}
+
+// Keys that no bucket can split (all equal, then a block of equal keys among others) stay
+// correct; the calendar lays out anew only when its heap has doubled, so this stays fast.
+TEST(EngineCalendar, EqualKeysAndKeysBeforeTheYear) {
+  const int n = 5000;
+  Calendar c;
+  c.reset(n);
+  std::vector<double> key(n);
+  for (int i = 0; i < n; ++i) {
+    key[i] = 3.0;
+    c.update(i, 3.0);
+  }
+  check(c, key);
+  for (int i = 0; i < n; i += 2) {  // half of them later, spread out
+    key[i] = 3.0 + i;
+    c.update(i, key[i]);
+    check(c, key);
+  }
+  // A key earlier than every bucket of the year (the engine never does this; the calendar
+  // still orders it first).
+  key[7] = -5.0;
+  c.update(7, -5.0);
+  check(c, key);
+  EXPECT_EQ(c.top(), 7);
+  // Drain: nondecreasing, every key once.
+  double last = -kInf;
+  for (int k = 0; k < n; ++k) {
+    const int i = c.top();
+    ASSERT_GE(c.top_time(), last);
+    ASSERT_EQ(c.top_time(), key[i]);
+    last = c.top_time();
+    key[i] = kInf;
+    c.update(i, kInf);
+  }
+  EXPECT_EQ(c.top_time(), kInf);
 }
