@@ -156,8 +156,63 @@ def full_runs() -> List[Run]:
             start_from="fig3-squares", what="Fig. 3(b): plate friction removed (mu_w = 0)"),
         Run("fig3-c", "paper/runs/fig3-continue.toml", ("plate.mu=0", "plate.e0=0.5"), "fig3",
             "c", start_from="fig3-squares", what="Fig. 3(c): mu_w = 0 and e0_w = 0.5"),
+        *fig3_threshold_runs(),
+        *fig4_e03_runs(e + "fig4-frictionless-squares.toml"),
+        *fig3_sidewall_runs(),
     ]
     return runs
+
+
+# Fig. 3 text: "the square pattern is stable only for mu_w > 0.3"; "even reducing e0_w to 0.1 did
+# not stabilize the pattern". Continuations of fig3-squares with the plate's friction set to
+# each value (0 is case b, 0.5 case a).
+FIG3_MU_W = (0.1, 0.2, 0.3, 0.4)
+
+
+def fig3_threshold_runs() -> List[Run]:
+    runs = [Run(f"fig3-mu{mu}", "paper/runs/fig3-continue.toml", (f"plate.mu={mu}",), "fig3",
+                f"mu{mu}", start_from="fig3-squares", what=f"Fig. 3 text: mu_w = {mu}")
+            for mu in FIG3_MU_W]
+    runs.append(Run("fig3-e01", "paper/runs/fig3-continue.toml", ("plate.mu=0", "plate.e0=0.1"),
+                    "fig3", "e0w0.1", start_from="fig3-squares",
+                    what="Fig. 3 text: mu_w = 0 and e0_w = 0.1"))
+    return runs
+
+
+# Fig. 3 text: "We repeated the above numerical experiments by imposing both frictional
+# (e0 = 0.7, beta0 = 0.35, mu = 0.5) and frictionless (e0 = 0.5, mu = 0) rigid sidewalls": the
+# square pattern grown in the walled box, then the plate's friction removed (as case b).
+FIG3_WALLS = {
+    "walls": ("system.walls=xy", "sidewalls.e0=0.7", "sidewalls.beta0=0.35", "sidewalls.mu=0.5"),
+    "smoothwalls": ("system.walls=xy", "sidewalls.e0=0.5", "sidewalls.beta0=-1", "sidewalls.mu=0"),
+}
+
+
+def fig3_sidewall_runs() -> List[Run]:
+    runs = []
+    for kind, walls in FIG3_WALLS.items():
+        label = "frictional" if kind == "walls" else "frictionless"
+        runs += [
+            Run(f"fig3-{kind}-squares", "paper/runs/fig3-squares.toml", walls, "fig3",
+                f"{kind}-squares", what=f"Fig. 3 text: squares grown with {label} sidewalls"),
+            Run(f"fig3-{kind}-b", "paper/runs/fig3-continue.toml", walls + ("plate.mu=0",), "fig3",
+                f"{kind}-b", start_from=f"fig3-{kind}-squares",
+                what=f"Fig. 3 text: {label} sidewalls, plate friction removed (mu_w = 0)"),
+        ]
+    return runs
+
+
+# Sec. IV B: "we reduced the values for e0_g and e0_w down to 0.3, but this did not yield stable
+# patterns": Fig. 4's three cases again with e0 = 0.3 for grains and plate.
+def fig4_e03_runs(file: str) -> List[Run]:
+    e03 = ("grains.e0=0.3", "plate.e0=0.3")
+    return [
+        Run("fig4-a-e03", file, e03, "fig4", "a-e03", what="Fig. 4(a) with e0 = 0.3"),
+        Run("fig4-b-e03", file, e03 + ("stage.2.drive.fstar=0.44",), "fig4", "b-e03",
+            what="Fig. 4(b) with e0 = 0.3"),
+        Run("fig4-c-e03", file, e03 + ("stage.2.drive.Gamma=4.0", "stage.2.drive.fstar=0.38"),
+            "fig4", "c-e03", what="Fig. 4(c) with e0 = 0.3"),
+    ]
 
 
 MODES = {"full": full_runs, "quick": quick_runs}
@@ -1369,10 +1424,14 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
     # ---------------- Figs. 3, 4
     for key, label, paper_text in (
             ("fig3", "Fig. 3 — square pattern, plate friction removed (181,390 grains)",
-             {"a": "squares persist", "b": "disordered within ~20 cycles", "c": "disordered"}),
+             {"a": "squares persist", "b": "disordered within ~20 cycles", "c": "disordered",
+              **{f"mu{mu}": "squares" if mu > 0.3 else "disordered" for mu in FIG3_MU_W},
+              "e0w0.1": "disordered", "walls-b": "disordered", "smoothwalls-b": "disordered"}),
             ("fig4", "Fig. 4 — frictionless grains in 100σ × 100σ (65,500 grains)",
              {"a": "unstable stripelike structure", "b": "stripes, oscillating (period ≈ 40T)",
-              "c": "irregularly moving peaks, sometimes stripelike or cellular"})):
+              "c": "irregularly moving peaks, sometimes stripelike or cellular",
+              "a-e03": "no stable pattern", "b-e03": "no stable pattern",
+              "c-e03": "no stable pattern"})):
         f = results.get(key)
         if not f:
             continue
@@ -1392,7 +1451,11 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
             sec.append(f"| {v} | {paper_text.get(v, 'stable squares (t < 0)')} | {lab(p['labels'])} | "
                        f"{lab(p['labels_late'])} | {p['psi2']:.2f} | {p['psi4']:.2f} | {p['psi6']:.2f} | "
                        f"{p['contrast']:.1f} | {p['pattern_wavelength']:.1f} |")
-            expect = {"fig3": {"squares": "squares", "a": "squares", "b": "disordered", "c": "disordered"},
+            expect = {"fig3": {"squares": "squares", "a": "squares", "b": "disordered", "c": "disordered",
+                               **{f"mu{mu}": "squares" if mu > 0.3 else "disordered" for mu in FIG3_MU_W},
+                               "e0w0.1": "disordered", "walls-squares": "squares",
+                               "smoothwalls-squares": "squares", "walls-b": "disordered",
+                               "smoothwalls-b": "disordered"},
                       "fig4": {"a": "stripes", "b": "stripes"}}[key].get(v)
             if expect:
                 R.compare(f"{key} ({v}): majority pattern label in the second half",
@@ -1401,6 +1464,19 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
                 R.compare(f"fig3 ({v}): cycles until the squares are lost", "≈ 20",
                           fnum(p.get("t_not_squares", nan()), 0), within(p.get("t_not_squares", nan()), 20, 0.5),
                           tol="50%", note="first frame after which most of the next 5 are not squares")
+        if key == "fig3":
+            # The friction threshold: the least mu_w (of 0 = case b, the scan, 0.5 = case a) whose
+            # squares survive (majority label "squares" over the second half).
+            scan = [(0.0, f.get("b"))] + [(mu, f.get(f"mu{mu}")) for mu in FIG3_MU_W] + [(0.5, f.get("a"))]
+            if all(p for _, p in scan):
+                stable = [mu for mu, p in scan if p["majority_late"] == "squares"]
+                least = min(stable) if stable else nan()
+                sec += ["", "Friction threshold: squares survive (second-half majority) at μw = " +
+                        (", ".join(f"{mu:g}" for mu in stable) or "none") + " of " +
+                        ", ".join(f"{mu:g}" for mu, _ in scan) + "."]
+                R.compare("Fig. 3: least μw at which the squares stay ordered", "> 0.3 (0.4 of this scan)",
+                          fnum(least, 1), finite(least) and 0.3 < least <= 0.4,
+                          note="scan 0, 0.1, 0.2, 0.3, 0.4, 0.5 from the same square pattern")
         osc = (f.get("b") or {}).get("oscillation")
         if osc and finite(osc.get("period_T")):
             sec += ["", f"Fig. 4(b): the dominant mode's position (drift removed) oscillates with "
