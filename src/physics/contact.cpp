@@ -10,11 +10,6 @@ double plane_contact_time(double gap, double closing_speed) {
   return gap <= 0.0 ? 0.0 : gap / closing_speed;
 }
 
-double linear_exit_time(double x, double v, double lo, double hi) {
-  if (v > 0.0) return std::isinf(hi) ? kNever : std::max(0.0, (hi - x) / v);
-  if (v < 0.0) return std::isinf(lo) ? kNever : std::max(0.0, (lo - x) / v);
-  return kNever;
-}
 
 namespace {
 

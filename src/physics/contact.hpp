@@ -3,6 +3,7 @@
 // All return a delay dt >= 0 from "now", or kNever. A contact is only ever reported for bodies
 // that approach each other (Bannerman et al. 2014): overlapping and approaching -> 0,
 // overlapping and receding -> no event.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -53,7 +54,11 @@ double oscillating_plane_contact_time(double z, double vz, double g, double radi
                                       const OscillatingPlane& plane, double horizon);
 
 // Leaving the interval [lo, hi] moving linearly at speed v (cell crossings in x and y).
-double linear_exit_time(double x, double v, double lo, double hi);
+inline double linear_exit_time(double x, double v, double lo, double hi) {
+  if (v > 0.0) return std::isinf(hi) ? kNever : std::max(0.0, (hi - x) / v);
+  if (v < 0.0) return std::isinf(lo) ? kNever : std::max(0.0, (lo - x) / v);
+  return kNever;
+}
 
 // Leaving [lo, hi] in free fall z(t) = z + vz t - g t^2/2 (cell crossings in z). lo may be
 // -infinity and hi +infinity.

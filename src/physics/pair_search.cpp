@@ -79,9 +79,8 @@ template <int Wrap>
 }
 
 template <int Wrap>
-[[gnu::always_inline]] inline void search(Lanes& s, const Flight* grains, const std::int32_t* batch,
-                                          int n) {
-  auto line = [&](int k) { return reinterpret_cast<const Line*>(&grains[batch[k]]); };
+[[gnu::always_inline]] inline void search(Lanes& s, const Flight* const* batch, int n) {
+  auto line = [&](int k) { return reinterpret_cast<const Line*>(batch[k]); };
   int k = 0;
   for (; k + 4 <= n; k += 4)
     group<Wrap>(s, line(k), line(k + 1), line(k + 2), line(k + 3), M{k, k + 1, k + 2, k + 3});
@@ -95,7 +94,7 @@ template <int Wrap>
 
 __attribute__((target_clones("avx2", "default")))
 EarliestPair earliest_pair_contact(const PairSearch& a, const Flight* grains,
-                                   const std::int32_t* batch, int n, double horizon) {
+                                   const Flight* const* batch, int n, double horizon) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   Lanes s;
   s.now = splat(a.now);
@@ -115,14 +114,14 @@ EarliestPair earliest_pair_contact(const PairSearch& a, const Flight* grains,
   s.best = splat(horizon);
   s.at = M{-1, -1, -1, -1};
   switch (wrap) {
-    case 0: search<0>(s, grains, batch, n); break;
-    case 1: search<1>(s, grains, batch, n); break;
-    case 2: search<2>(s, grains, batch, n); break;
-    case 3: search<3>(s, grains, batch, n); break;
-    case 4: search<4>(s, grains, batch, n); break;
-    case 5: search<5>(s, grains, batch, n); break;
-    case 6: search<6>(s, grains, batch, n); break;
-    default: search<7>(s, grains, batch, n);
+    case 0: search<0>(s, batch, n); break;
+    case 1: search<1>(s, batch, n); break;
+    case 2: search<2>(s, batch, n); break;
+    case 3: search<3>(s, batch, n); break;
+    case 4: search<4>(s, batch, n); break;
+    case 5: search<5>(s, batch, n); break;
+    case 6: search<6>(s, batch, n); break;
+    default: search<7>(s, batch, n);
   }
   // The earliest over the lanes; equal roots go to the earlier batch position, as in a scan of
   // the batch in order that keeps the first strictly earlier root.
@@ -133,7 +132,7 @@ EarliestPair earliest_pair_contact(const PairSearch& a, const Flight* grains,
       best.dt = s.best[l];
       at = s.at[l];
     }
-  if (at >= 0) best.slot = batch[at];
+  if (at >= 0) best.slot = static_cast<std::int32_t>(batch[at] - grains);
   return best;
 }
 

@@ -174,11 +174,12 @@ void Engine::advance_to(double t_end) {
     const std::int32_t i = calendar_.top();
     const Event ev = ev_[i];
     now_ = ev.time;
-    watch_for_collapse(i, ev);
+    if (++window_events_ >= collapse_window()) [[unlikely]] watch_for_collapse(i, ev);
     switch (ev.kind) {
       case EventKind::Collision:
         if (count_[ev.partner] != ev.partner_count) {  // partner moved on since the prediction
           ++counters_.stale;
+          advance(i);
           predict(i);
         } else {
           collide_pair(i, ev.partner);
@@ -321,7 +322,7 @@ void Engine::advance(std::int32_t i) {
 }
 
 void Engine::predict(std::int32_t i) {
-  advance(i);
+  // Grain i has been advanced to now by the caller (every caller has just done so).
   const Grain& p = g_[i];
   const CellCoord& cc = cells_.cell_of(i);
   const double radius = 0.5 * geo_.sigma;
@@ -384,7 +385,7 @@ void Engine::predict_pairs(std::int32_t i, Event& best) const {
                               period(2, geo_.Lz > 0, geo_.Lz)}};
   physics::EarliestPair nearest{best.time - now_, -1};
   constexpr int kBatch = 128;
-  std::int32_t batch[kBatch];
+  const Grain* batch[kBatch];  // the candidates' lines (the kernel needs no index arithmetic)
   int n = 0;
   auto flush = [&] {
     const auto found = physics::earliest_pair_contact(search, g_.data(), batch, n, nearest.dt);
@@ -392,8 +393,9 @@ void Engine::predict_pairs(std::int32_t i, Event& best) const {
     n = 0;
   };
   auto add = [&](std::int32_t j) {
-    __builtin_prefetch(&g_[j]);  // the kernel reads it soon: start the load now
-    batch[n++] = j;
+    const Grain* line = &g_[j];
+    __builtin_prefetch(line);  // the kernel reads it soon: start the load now
+    batch[n++] = line;
     if (n == kBatch) [[unlikely]] flush();
   };
   if (brute_force_) {
@@ -534,11 +536,10 @@ void Engine::watch_for_collapse(std::int32_t i, const Event& ev) {
   // up at one instant: many events per grain while the clock hardly moves. Stop with a clear
   // message that names the cause instead of spinning forever. (Grains resting on the plate do
   // not pile up: plate contacts end at kRestSpeed or faster.)
-  // The window (64 events per grain) spans ~6e-4 time units at kMaxEventRate: a genuine pile-up
-  // is stopped within a fraction of a cycle, while a resting bed (a few thousand events per grain
-  // per time unit since kRestSpeed) never comes near the threshold.
-  const std::uint64_t window = 64ull * static_cast<std::uint64_t>(size()) + 4096;
-  if (++window_events_ < window) return;
+  // Called when the window (collapse_window(): 64 events per grain) is full. It spans ~6e-4 time
+  // units at kMaxEventRate: a genuine pile-up is stopped within a fraction of a cycle, while a
+  // resting bed (a few thousand events per grain per time unit since kRestSpeed) never comes
+  // near the threshold.
   const double span = now_ - window_start_;
   const double time_unit = geo_.sigma / v_scale_;
   if (span * kMaxEventRate < static_cast<double>(window_events_) / size() * time_unit) {

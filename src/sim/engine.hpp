@@ -151,6 +151,7 @@ class Engine {
   bool tc_elastic(std::int32_t i, std::int32_t j, double tc) const;
   void note_overlap(std::int32_t i, std::int32_t j, double depth);
   void watch_for_collapse(std::int32_t i, const events::Event& ev);
+  std::uint64_t collapse_window() const { return 64ull * static_cast<std::uint64_t>(size()) + 4096; }
 
   Geometry geo_;
   Materials materials_;
