@@ -1096,6 +1096,8 @@ def analyse_fig4(runs: Dict[str, RunDir]) -> dict:
     for variant, run in runs.items():
         s = run.stages()[-1].index
         res[variant] = pattern_summary(run, s)
+        if not res[variant]:  # no strobed frame after the switch yet (a run just started)
+            continue
         res[variant]["before"] = pattern_summary(run, run.stages()[0].index)
         if variant == "b":
             res[variant]["oscillation"] = stripe_oscillation(run, s)
