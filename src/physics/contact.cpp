@@ -10,7 +10,6 @@ double plane_contact_time(double gap, double closing_speed) {
   return gap <= 0.0 ? 0.0 : gap / closing_speed;
 }
 
-
 namespace {
 
 // Earliest t >= 0 at which z + vz t - g t^2/2 rises to `level` (from below), or kNever.
