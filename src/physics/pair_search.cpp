@@ -79,11 +79,12 @@ template <int Wrap>
 }
 
 template <int Wrap>
-[[gnu::always_inline]] inline void search(Lanes& s, const Flight* const* batch, int n) {
-  auto line = [&](int k) { return reinterpret_cast<const Line*>(batch[k]); };
+[[gnu::always_inline]] inline void search(Lanes& s, const Flight* grains, const std::int32_t* batch,
+                                          int n) {
+  auto line = [&](int k) { return reinterpret_cast<const Line*>(grains + batch[k]); };
   int k = 0;
-  for (; k + 4 <= n; k += 4)
-    group<Wrap>(s, line(k), line(k + 1), line(k + 2), line(k + 3), M{k, k + 1, k + 2, k + 3});
+  M at = {0, 1, 2, 3};  // the group's batch positions
+  for (; k + 4 <= n; k += 4, at += 4) group<Wrap>(s, line(k), line(k + 1), line(k + 2), line(k + 3), at);
   if (k < n) {  // a short last group repeats its first candidate (same root, same position)
     const int k1 = k + 1 < n ? k + 1 : k, k2 = k + 2 < n ? k + 2 : k;
     group<Wrap>(s, line(k), line(k1), line(k2), line(k), M{k, k1, k2, k});
@@ -94,7 +95,7 @@ template <int Wrap>
 
 __attribute__((target_clones("avx2", "default")))
 EarliestPair earliest_pair_contact(const PairSearch& a, const Flight* grains,
-                                   const Flight* const* batch, int n, double horizon) {
+                                   const std::int32_t* batch, int n, double horizon) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   Lanes s;
   s.now = splat(a.now);
@@ -114,14 +115,14 @@ EarliestPair earliest_pair_contact(const PairSearch& a, const Flight* grains,
   s.best = splat(horizon);
   s.at = M{-1, -1, -1, -1};
   switch (wrap) {
-    case 0: search<0>(s, batch, n); break;
-    case 1: search<1>(s, batch, n); break;
-    case 2: search<2>(s, batch, n); break;
-    case 3: search<3>(s, batch, n); break;
-    case 4: search<4>(s, batch, n); break;
-    case 5: search<5>(s, batch, n); break;
-    case 6: search<6>(s, batch, n); break;
-    default: search<7>(s, batch, n);
+    case 0: search<0>(s, grains, batch, n); break;
+    case 1: search<1>(s, grains, batch, n); break;
+    case 2: search<2>(s, grains, batch, n); break;
+    case 3: search<3>(s, grains, batch, n); break;
+    case 4: search<4>(s, grains, batch, n); break;
+    case 5: search<5>(s, grains, batch, n); break;
+    case 6: search<6>(s, grains, batch, n); break;
+    default: search<7>(s, grains, batch, n);
   }
   // The earliest over the lanes; equal roots go to the earlier batch position, as in a scan of
   // the batch in order that keeps the first strictly earlier root.
@@ -132,7 +133,7 @@ EarliestPair earliest_pair_contact(const PairSearch& a, const Flight* grains,
       best.dt = s.best[l];
       at = s.at[l];
     }
-  if (at >= 0) best.slot = static_cast<std::int32_t>(batch[at] - grains);
+  if (at >= 0) best.slot = batch[at];
   return best;
 }
 

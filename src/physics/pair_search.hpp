@@ -30,12 +30,12 @@ struct EarliestPair {
   std::int32_t slot;  // grains[slot] of the contact; -1 if none before the horizon
 };
 
-// Earliest contact of `grain` with the candidates *batch[k], k < n, earlier than `horizon` after
-// now; the slot returned is the candidate's index in `grains` (the array the batch points into).
+// Earliest contact of `grain` with the candidates grains[batch[k]], k < n, earlier than `horizon`
+// after now; the slot returned is that candidate's index batch[k].
 // The grain itself may be in the batch: its separation from itself is zero, so it never
 // approaches and never gives a root. An axis with period 0 is searched without images (the
 // caller may pass 0 for an axis where no candidate can be nearer through the boundary).
 EarliestPair earliest_pair_contact(const PairSearch& grain, const Flight* grains,
-                                   const Flight* const* batch, int n, double horizon);
+                                   const std::int32_t* batch, int n, double horizon);
 
 }  // namespace osc::physics

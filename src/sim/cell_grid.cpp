@@ -41,10 +41,15 @@ void CellGrid::build(const Spec& spec, std::int32_t n_grains) {
       }
     }
   }
-  head_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], -1);
-  next_.assign(n_grains, -1);
-  prev_.assign(n_grains, -1);
-  where_.assign(n_grains, CellCoord{});
+  const auto cells = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
+  // Free the old arrays before the new ones are allocated (a rebuild does not double the peak).
+  entry_ = {};
+  pool_ = {};
+  where_ = {};
+  entry_.resize(cells);
+  pool_.resize(static_cast<std::size_t>(n_grains) + 1);  // at most one occupied cell per grain
+  where_.resize(n_grains);
+  clear_members();
 }
 
 CellCoord CellGrid::locate(const Vec3& r) const {
@@ -58,25 +63,70 @@ CellCoord CellGrid::locate(const Vec3& r) const {
 }
 
 void CellGrid::clear_members() {
-  std::fill(head_.begin(), head_.end(), -1);
-  std::fill(next_.begin(), next_.end(), -1);
-  std::fill(prev_.begin(), prev_.end(), -1);
+  std::fill(entry_.begin(), entry_.end(), 0u);
+  pool_[0] = Slots{{-1, -1, -1, -1}};
+  free_ = -1;
+  for (auto r = static_cast<std::int32_t>(pool_.size()) - 1; r >= 1; --r) {
+    pool_[r].member[0] = free_;
+    free_ = r;
+  }
+  spill_.clear();
 }
 
 void CellGrid::insert(std::int32_t i, const CellCoord& cc) {
   where_[i] = cc;
-  prev_[i] = -1;
-  next_[i] = head_[cc.c];
-  if (next_[i] >= 0) prev_[next_[i]] = i;
-  head_[cc.c] = i;
+  std::uint32_t& e = entry_[cc.c];
+  if (e == 0) {  // the cell takes a record
+    e = static_cast<std::uint32_t>(free_) << 4;
+    free_ = pool_[free_].member[0];
+  }
+  if ((e & kFill) < kSlots) {
+    pool_[e >> 4].member[e & kFill] = i;
+    ++e;
+  } else {
+    spill_.push_back({cc, i});
+  }
 }
 
 void CellGrid::remove(std::int32_t i) {
   const std::int32_t c = where_[i].c;
-  if (prev_[i] >= 0) next_[prev_[i]] = next_[i];
-  else head_[c] = next_[i];
-  if (next_[i] >= 0) prev_[next_[i]] = prev_[i];
-  next_[i] = prev_[i] = -1;
+  std::uint32_t& e = entry_[c];
+  Slots& s = pool_[e >> 4];
+  const auto used = static_cast<std::int32_t>(e & kFill);
+  std::int32_t p = 0;
+  while (p < used && s.member[p] != i) ++p;
+  if (p < used) {
+    s.member[p] = s.member[used - 1];  // the last member fills the hole
+    --e;
+    if (!spill_.empty()) {             // and a spilled member of the cell, if any, the last slot
+      const auto x = std::find_if(spill_.begin(), spill_.end(), [&](const Spill& y) { return y.cell.c == c; });
+      if (x != spill_.end()) {
+        s.member[used - 1] = x->grain;
+        ++e;
+        spill_.erase(x);
+      }
+    }
+    if ((e & kFill) == 0) {  // the cell is empty: its record goes back to the pool
+      const auto r = static_cast<std::int32_t>(e >> 4);
+      pool_[r].member[0] = free_;
+      free_ = r;
+      e = 0;
+    }
+  } else {  // i is a spilled member
+    const auto x = std::find_if(spill_.begin(), spill_.end(),
+                                [&](const Spill& y) { return y.cell.c == c && y.grain == i; });
+    if (x == spill_.end()) throw std::logic_error("CellGrid::remove: the grain is not in its cell");
+    spill_.erase(x);
+  }
+  where_[i] = CellCoord{};
+}
+
+std::vector<std::int32_t> CellGrid::members(std::int32_t c) const {
+  const Slots& s = record(c);
+  std::vector<std::int32_t> out(s.member, s.member + fill(c));
+  for (const Spill& e : spill_)
+    if (e.cell.c == c) out.push_back(e.grain);
+  return out;
 }
 
 }  // namespace osc::sim

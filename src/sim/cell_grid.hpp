@@ -2,9 +2,18 @@
 // Axis-aligned cell lists of side >= sigma over the box. x and y are periodic or walled; z is
 // either periodic (bulk tests) or open: the lowest layer extends down to -infinity and the top
 // layer up to +infinity, so a grain may fly arbitrarily high and is still found.
-// Membership is a doubly linked list per cell (O(1) moves).
+//
+// Membership: an occupied cell owns a record of kSlots = 4 member slots (16 bytes) from a pool
+// of one record per grain; the cell's 32-bit entry holds the record's byte offset in the pool
+// and the number of members in it (all empty cells share record 0, which has no members, so a
+// tall, mostly empty grid above a layer costs 4 bytes per cell). A cell that would
+// hold more than four members spills the extra ones into one small overflow list (rare: a cell
+// of side ~sigma holds five grains only in a near-crystal). A prediction gathers the 27 cells
+// around a grain by copying each cell's four slots whole and advancing by its fill: no list to
+// walk, no branch per member (Engine::predict).
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -20,6 +29,10 @@ struct CellCoord {
 
 class CellGrid {
  public:
+  static constexpr int kSlots = 4;  // members held in place per cell
+  // Room gather() needs in its output: every slot of 27 cells (it writes whole cells).
+  static constexpr int kGatherSpace = 27 * kSlots;
+
   struct Spec {
     std::array<double, 3> length{1, 1, 1};   // box lengths; length[2] = layer span if open in z
     std::array<bool, 3> periodic{true, true, true};
@@ -51,16 +64,20 @@ class CellGrid {
     return origin_[axis] + (k + 1) * w_[axis];
   }
 
+  // Members are appended to their cell (a cell's members stay in the order they came).
   void insert(std::int32_t i, const CellCoord& cc);
   void clear_members();
+  // Takes i out of its cell; the cell's last member moves into its slot, and a spilled member
+  // of the cell, if any, into the slot freed.
   void remove(std::int32_t i);
   const CellCoord& cell_of(std::int32_t i) const { return where_[i]; }
-  std::int32_t head(std::int32_t c) const { return head_[c]; }
-  std::int32_t next(std::int32_t i) const { return next_[i]; }
+  // Members of cell c in slot order, then its spilled members (for tests and checks).
+  std::vector<std::int32_t> members(std::int32_t c) const;
+  std::size_t spilled() const { return spill_.size(); }
 
   std::size_t memory_bytes() const {
-    return (head_.capacity() + next_.capacity() + prev_.capacity()) * sizeof(std::int32_t) +
-           where_.capacity() * sizeof(CellCoord);
+    return entry_.capacity() * sizeof(std::uint32_t) + pool_.capacity() * sizeof(Slots) +
+           where_.capacity() * sizeof(CellCoord) + spill_.capacity() * sizeof(Spill);
   }
 
   // Whether separations between a grain in cell cc and the grains of its 27 neighbour cells may
@@ -72,51 +89,106 @@ class CellGrid {
     return periodic_[axis] && (n_[axis] < 5 || k == 0 || k == n_[axis] - 1);
   }
 
-  // Calls f(j) for every grain in the 27 cells around cc (each cell once). The list heads are
-  // read first, as independent loads, then the lists are walked.
-  template <class F>
-  void for_each_neighbour(const CellCoord& cc, F&& f) const {
-    std::int32_t first[27];
-    int cells = 0;
+  struct Gathered {
+    int n;         // members written to out
+    bool spilled;  // some cells have spilled members: for_each_spilled() has those nearby
+  };
+  // Writes the in-place members of the 27 cells around cc (each cell once) to out, which must
+  // have room for kGatherSpace; cells in row order (x fastest), members in slot order.
+  Gathered gather(const CellCoord& cc, std::int32_t* out) const {
+    // Local copies of the arrays' addresses: the stores into `out` must not make the compiler
+    // reload them.
+    const std::uint32_t* const entry = entry_.data();
+    const char* const pool = reinterpret_cast<const char*>(pool_.data());
+    std::ptrdiff_t n = 0;
+    auto take = [&](const std::uint32_t* e) {
+      const std::uint32_t v = *e;
+      Quad q;
+      std::memcpy(&q, pool + (v & ~kFill), sizeof q);  // all four slots, used or not
+      std::memcpy(out + n, &q, sizeof q);
+      n += v & kFill;
+    };
     if (cc.ix > 0 && cc.ix < n_[0] - 1 && cc.iy > 0 && cc.iy < n_[1] - 1 && cc.iz > 0 &&
         cc.iz < n_[2] - 1) {
       // Interior cell: nine rows of three cells contiguous in x, at fixed offsets.
       for (int r = 0; r < 9; ++r) {
-        const std::int32_t* row = &head_[cc.c + rows_[r] - 1];
-        first[3 * r] = row[0];
-        first[3 * r + 1] = row[1];
-        first[3 * r + 2] = row[2];
+        const std::uint32_t* e = entry + (cc.c + rows_[r] - 1);
+        take(e);
+        take(e + 1);
+        take(e + 2);
       }
-      cells = 27;
     } else {
-      // Boundary cell: the neighbour rows come from per-axis tables (wrapped or cut).
-      const Neighbours& xs = near_[0][cc.ix];
-      const Neighbours& ys = near_[1][cc.iy];
-      const Neighbours& zs = near_[2][cc.iz];
-      for (int a = 0; a < zs.n; ++a)
-        for (int b = 0; b < ys.n; ++b) {
-          const std::int32_t* row = &head_[(zs.k[a] * n_[1] + ys.k[b]) * n_[0]];
-          for (int c = 0; c < xs.n; ++c) first[cells++] = row[xs.k[c]];
-        }
+      for_each_boundary_neighbour_cell(cc, [&](std::int32_t c) { take(entry + c); });
     }
-    for (int k = 0; k < cells; ++k)
-      for (std::int32_t j = first[k]; j >= 0; j = next_[j]) f(j);
+    return {static_cast<int>(n), !spill_.empty()};
+  }
+  // Calls f(j) for every spilled member of the 27 cells around cc.
+  template <class F>
+  void for_each_spilled(const CellCoord& cc, F&& f) const {
+    for (const Spill& e : spill_)
+      if (adjacent(e.cell.ix, cc.ix, 0) && adjacent(e.cell.iy, cc.iy, 1) && adjacent(e.cell.iz, cc.iz, 2))
+        f(e.grain);
+  }
+  // Calls f(j) for every grain in the 27 cells around cc (each cell once).
+  template <class F>
+  void for_each_neighbour(const CellCoord& cc, F&& f) const {
+    std::int32_t buffer[kGatherSpace];
+    const Gathered got = gather(cc, buffer);
+    for (int k = 0; k < got.n; ++k) f(buffer[k]);
+    if (got.spilled) for_each_spilled(cc, f);
   }
 
  private:
+  struct Slots {
+    std::int32_t member[kSlots];
+  };
+  using Quad = std::int32_t __attribute__((vector_size(16)));  // one cell's slots in a register
+  static_assert(sizeof(Slots) == 16 && kSlots < 16);
+  // A cell's entry: the byte offset of its record in pool_ (a multiple of 16) | its fill.
+  static constexpr std::uint32_t kFill = 15;
+  std::uint32_t fill(std::int32_t c) const { return entry_[c] & kFill; }
+  Slots& record(std::int32_t c) { return pool_[entry_[c] >> 4]; }
+  const Slots& record(std::int32_t c) const { return pool_[entry_[c] >> 4]; }
+  struct Spill {
+    CellCoord cell;
+    std::int32_t grain;
+  };
   struct Neighbours {  // the cell indices k-1, k, k+1 along one axis, wrapped or cut
     std::int32_t k[3];
     int n;
   };
-  std::array<std::vector<Neighbours>, 3> near_;
 
+  // Whether cell indices a and b along an axis are the same or neighbours (across a periodic
+  // boundary too).
+  bool adjacent(std::int32_t a, std::int32_t b, int axis) const {
+    const std::int32_t d = a > b ? a - b : b - a;
+    return d <= 1 || (periodic_[axis] && d == n_[axis] - 1);
+  }
+  // The neighbour cells of a cell on the grid's edge, from per-axis tables (wrapped or cut).
+  template <class F>
+  void for_each_boundary_neighbour_cell(const CellCoord& cc, F&& f) const {
+    const Neighbours& xs = near_[0][cc.ix];
+    const Neighbours& ys = near_[1][cc.iy];
+    const Neighbours& zs = near_[2][cc.iz];
+    for (int a = 0; a < zs.n; ++a)
+      for (int b = 0; b < ys.n; ++b) {
+        const std::int32_t row = (zs.k[a] * n_[1] + ys.k[b]) * n_[0];
+        for (int c = 0; c < xs.n; ++c) f(row + xs.k[c]);
+      }
+  }
+
+  std::array<std::vector<Neighbours>, 3> near_;
   std::array<std::int32_t, 3> n_{1, 1, 1};
   std::array<double, 3> w_{1, 1, 1};
   std::array<double, 3> origin_{0, 0, 0};
   std::array<bool, 3> periodic_{true, true, true};
   std::array<std::int32_t, 9> rows_{};  // linear offsets of the 9 neighbour rows (dx = 0)
-  HugeVector<std::int32_t> head_, next_, prev_;
+  HugeVector<std::uint32_t> entry_;  // per cell
+  // Record 0 is the empty cells' (never written); free records are chained through member[0].
+  HugeVector<Slots> pool_;
+  std::int32_t free_ = -1;           // the first free record
   HugeVector<CellCoord> where_;
+  std::vector<Spill> spill_;  // members beyond kSlots, in the order they spilled
 };
 
 }  // namespace osc::sim

@@ -46,6 +46,11 @@ constexpr double kMaxEventRate = 1e5;
 constexpr double kRestSpeed = 1e-3;
 // Rigid-ring diagnosis of a pile-up: grains closer than this count as touching [sigma].
 constexpr double kRingContactGap = 1e-6;
+// Grain arrays larger than this [bytes] are read from beyond the core's L2 cache: a prediction
+// then prefetches its candidates' lines (Engine::predict). Measured on this machine (1 MiB L2,
+// docs/performance.md): +20% collisions/s at 10^5 elastic grains, -3% at 10^4 (the lines are in
+// L2 anyway and the prefetch loop costs ~6 instructions per candidate).
+constexpr std::size_t kPrefetchAbove = std::size_t{1} << 20;
 const char* kind_name(EventKind k) {
   switch (k) {
     case EventKind::None: return "none";
@@ -163,6 +168,7 @@ Engine::Engine(const Geometry& geometry, const Materials& materials, const physi
   for (std::int32_t i = 0; i < n; ++i) id_[i] = i;
   count_.assign(n, 0);
   ev_.assign(n, Event{});
+  prefetch_ = static_cast<std::size_t>(n) * sizeof(Grain) > kPrefetchAbove;
   last_collision_.assign(n, -std::numeric_limits<double>::infinity());
   synchronize();
 }
@@ -295,9 +301,10 @@ void Engine::sort_by_cell() {
     last_collision_[k] = last;
     done[k] = true;
   }
-  // The cells again, each list in slot order (the same cells: rebuild_cells just located them).
+  // The cells again, each cell's members in slot order (the same cells: rebuild_cells just
+  // located them).
   cells_.clear_members();
-  for (std::int32_t k = n - 1; k >= 0; --k) cells_.insert(k, cells_.locate(g_[k].r));
+  for (std::int32_t k = 0; k < n; ++k) cells_.insert(k, cells_.locate(g_[k].r));
 }
 
 std::vector<double> Engine::last_collision() const {
@@ -323,6 +330,22 @@ void Engine::advance(std::int32_t i) {
 
 void Engine::predict(std::int32_t i) {
   // Grain i has been advanced to now by the caller (every caller has just done so).
+  // The neighbours first: their lines are fetched while the wall and cell events are solved.
+  Candidates near;
+  if (!brute_force_) {
+    near.got = cells_.gather(cells_.cell_of(i), near.slot);
+    if (prefetch_) {
+      const Grain* const lines = g_.data();
+      for (int k = 0; k < near.got.n; ++k) __builtin_prefetch(lines + near.slot[k]);
+    }
+  }
+  Event best = next_wall_or_crossing(i);
+  earliest_collision(i, near, best);
+  ev_[i] = best;
+  calendar_.update(i, best.time);
+}
+
+Event Engine::next_wall_or_crossing(std::int32_t i) const {
   const Grain& p = g_[i];
   const CellCoord& cc = cells_.cell_of(i);
   const double radius = 0.5 * geo_.sigma;
@@ -366,16 +389,14 @@ void Engine::predict(std::int32_t i) {
       if (dl < kNever && now_ + dl < best.time) best = {now_ + dl, -1, 0, EventKind::Lid, 2, true};
     }
   }
-  predict_pairs(i, best);
-  ev_[i] = best;
-  calendar_.update(i, best.time);
+  return best;
 }
 
-void Engine::predict_pairs(std::int32_t i, Event& best) const {
-  // The earliest collision of grain i before best.time, if any. Grain i's state is at now.
-  // Candidates are gathered from the cells into batches and searched four at a time; grain i
-  // itself is among them (it never approaches itself), and periodic images are applied only
-  // along axes where the neighbour cells reach across the boundary.
+void Engine::earliest_collision(std::int32_t i, Candidates& near, Event& best) const {
+  // The earliest collision of grain i before best.time, if any, among the candidates gathered
+  // (or all grains, brute force). Grain i's state is at now. The candidates are searched four
+  // at a time; grain i itself is among them (it never approaches itself), and periodic images
+  // are applied only along axes where the neighbour cells reach across the boundary.
   const CellCoord& cc = cells_.cell_of(i);
   auto period = [&](int axis, bool periodic, double L) {
     return periodic && (brute_force_ || cells_.needs_image(cc, axis)) ? L : 0.0;
@@ -384,24 +405,20 @@ void Engine::predict_pairs(std::int32_t i, Event& best) const {
                              {period(0, !geo_.walls_x, geo_.Lx), period(1, !geo_.walls_y, geo_.Ly),
                               period(2, geo_.Lz > 0, geo_.Lz)}};
   physics::EarliestPair nearest{best.time - now_, -1};
-  constexpr int kBatch = 128;
-  const Grain* batch[kBatch];  // the candidates' lines (the kernel needs no index arithmetic)
-  int n = 0;
+  int n = near.got.n;
   auto flush = [&] {
-    const auto found = physics::earliest_pair_contact(search, g_.data(), batch, n, nearest.dt);
+    const auto found = physics::earliest_pair_contact(search, g_.data(), near.slot, n, nearest.dt);
     if (found.slot >= 0) nearest = found;
     n = 0;
   };
   auto add = [&](std::int32_t j) {
-    const Grain* line = &g_[j];
-    __builtin_prefetch(line);  // the kernel reads it soon: start the load now
-    batch[n++] = line;
-    if (n == kBatch) [[unlikely]] flush();
+    if (n == Candidates::kCapacity) [[unlikely]] flush();
+    near.slot[n++] = j;
   };
   if (brute_force_) {
     for (std::int32_t j = 0; j < size(); ++j) add(j);
-  } else {
-    cells_.for_each_neighbour(cc, add);
+  } else if (near.got.spilled) [[unlikely]] {
+    cells_.for_each_spilled(cc, add);
   }
   flush();
   if (nearest.slot >= 0)

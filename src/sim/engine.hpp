@@ -126,8 +126,15 @@ class Engine {
   using Grain = physics::Flight;  // hot state, valid at its own time t; one cache line
 
   void advance(std::int32_t i);
+  // A prediction's candidate partners: the grains of the 27 cells around it (Engine::predict).
+  struct Candidates {
+    static constexpr int kCapacity = CellGrid::kGatherSpace + 20;
+    std::int32_t slot[kCapacity];
+    CellGrid::Gathered got{0, false};
+  };
   void predict(std::int32_t i);
-  void predict_pairs(std::int32_t i, events::Event& best) const;
+  events::Event next_wall_or_crossing(std::int32_t i) const;
+  void earliest_collision(std::int32_t i, Candidates& near, events::Event& best) const;
   void collide_pair(std::int32_t i, std::int32_t j);
   void collide_wall(std::int32_t i, const events::Event& ev);
   void cross_cell(std::int32_t i, const events::Event& ev);
@@ -159,6 +166,7 @@ class Engine {
   double now_ = 0.0;
   double v_scale_ = 1.0;  // sqrt(g sigma), the velocity scale of Eq. (7)
   bool brute_force_ = false;
+  bool prefetch_ = false;  // the grains' lines are prefetched before a pair search
 
   // Grains live in slots sorted by cell at every synchronisation (memory locality); id_ maps a
   // slot to the grain's id, the index users see.

@@ -34,13 +34,6 @@ double image(double d, double period) {  // as Engine::minimum_image
   return d;
 }
 
-// The batch as the engine passes it: the candidates' addresses.
-std::vector<const Flight*> lines(const std::vector<Flight>& grains, const std::vector<std::int32_t>& batch) {
-  std::vector<const Flight*> out;
-  for (const std::int32_t j : batch) out.push_back(&grains[j]);
-  return out;
-}
-
 EarliestPair scalar_reference(const PairSearch& a, const std::vector<Flight>& grains,
                               const std::vector<std::int32_t>& batch, double horizon) {
   EarliestPair best{horizon, -1};
@@ -91,7 +84,7 @@ TEST(PairSearch, MatchesTheScalarSolverBitForBit) {
     }
     for (const double horizon : {kNever, 1.0, 0.05}) {
       const EarliestPair want = scalar_reference(a, grains, batch, horizon);
-      const EarliestPair got = earliest_pair_contact(a, grains.data(), lines(grains, batch).data(),
+      const EarliestPair got = earliest_pair_contact(a, grains.data(), batch.data(),
                                                      static_cast<int>(batch.size()), horizon);
       ASSERT_EQ(got.slot, want.slot) << "trial " << trial << " horizon " << horizon;
       ASSERT_EQ(got.dt, want.dt) << "trial " << trial;  // the same double, not just close
@@ -112,7 +105,7 @@ TEST(PairSearch, HandComputedHeadOnContact) {
   std::vector<Flight> grains(2);
   grains[0] = {{3, 0, 0}, {-1, 0, 0}, 0.0};
   grains[1] = {{-3, 0, 0}, {-1, 0, 0}, 0.0};  // receding: no contact
-  const Flight* batch[2] = {&grains[1], &grains[0]};
+  const std::int32_t batch[2] = {1, 0};
   const EarliestPair e = earliest_pair_contact(a, grains.data(), batch, 2, kNever);
   EXPECT_EQ(e.slot, 0);
   EXPECT_DOUBLE_EQ(e.dt, 1.0);
