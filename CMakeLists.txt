@@ -67,7 +67,7 @@ if(OSCILLON_WITH_MPI)
 endif()
 
 # A fixed engine trajectory for callgrind instruction counts (docs/performance.md).
-add_executable(bench-callgrind bench/callgrind_elastic.cpp)
+add_executable(bench-callgrind bench/callgrind_trajectory.cpp)
 target_link_libraries(bench-callgrind PRIVATE oscillon_engine)
 
 file(GLOB APP_SRC CONFIGURE_DEPENDS src/app/*.cpp)

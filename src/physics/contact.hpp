@@ -55,9 +55,11 @@ double oscillating_plane_contact_time(double z, double vz, double g, double radi
 
 // Leaving the interval [lo, hi] moving linearly at speed v (cell crossings in x and y).
 inline double linear_exit_time(double x, double v, double lo, double hi) {
-  if (v > 0.0) return std::isinf(hi) ? kNever : std::max(0.0, (hi - x) / v);
-  if (v < 0.0) return std::isinf(lo) ? kNever : std::max(0.0, (lo - x) / v);
-  return kNever;
+  // The face ahead, without a branch on the direction (it is random): an infinite face gives
+  // (+-inf - x) / v = +inf = kNever, and v = 0 never leaves.
+  const double face = v > 0.0 ? hi : lo;
+  const double t = std::max(0.0, (face - x) / v);
+  return v != 0.0 ? t : kNever;
 }
 
 // Leaving [lo, hi] in free fall z(t) = z + vz t - g t^2/2 (cell crossings in z). lo may be

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace osc::sim {
@@ -27,6 +28,12 @@ void CellGrid::build(const Spec& spec, std::int32_t n_grains) {
     for (int dy = -1; dy <= 1; ++dy)
       rows_[k++] = (dz * n_[1] + dy) * n_[0];
   for (int a = 0; a < 3; ++a) {
+    faces_[a].resize(n_[a] + 1);
+    for (std::int32_t k = 0; k <= n_[a]; ++k) faces_[a][k] = origin_[a] + k * w_[a];
+    if (!periodic_[a]) {
+      faces_[a].front() = -std::numeric_limits<double>::infinity();
+      faces_[a].back() = std::numeric_limits<double>::infinity();
+    }
     near_[a].assign(n_[a], Neighbours{});
     for (std::int32_t k = 0; k < n_[a]; ++k) {
       Neighbours& nb = near_[a][k];

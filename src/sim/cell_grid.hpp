@@ -55,14 +55,8 @@ class CellGrid {
   }
   // Lower and upper face of cell index k along an axis. The outer faces of a non-periodic axis
   // (walls, the open ends of z) are at -+infinity: grains never leave the grid.
-  double lower(int axis, std::int32_t k) const {
-    if (!periodic_[axis] && k == 0) return -std::numeric_limits<double>::infinity();
-    return origin_[axis] + k * w_[axis];
-  }
-  double upper(int axis, std::int32_t k) const {
-    if (!periodic_[axis] && k == n_[axis] - 1) return std::numeric_limits<double>::infinity();
-    return origin_[axis] + (k + 1) * w_[axis];
-  }
+  double lower(int axis, std::int32_t k) const { return faces_[axis][k]; }
+  double upper(int axis, std::int32_t k) const { return faces_[axis][k + 1]; }
 
   // Members are appended to their cell (a cell's members stay in the order they came).
   void insert(std::int32_t i, const CellCoord& cc);
@@ -178,6 +172,7 @@ class CellGrid {
   }
 
   std::array<std::vector<Neighbours>, 3> near_;
+  std::array<std::vector<double>, 3> faces_;  // per axis: the n + 1 faces of the n cells
   std::array<std::int32_t, 3> n_{1, 1, 1};
   std::array<double, 3> w_{1, 1, 1};
   std::array<double, 3> origin_{0, 0, 0};

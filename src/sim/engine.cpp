@@ -339,13 +339,16 @@ void Engine::predict(std::int32_t i) {
       for (int k = 0; k < near.got.n; ++k) __builtin_prefetch(lines + near.slot[k]);
     }
   }
-  Event best = next_wall_or_crossing(i);
+  Event best = next_crossing_or_sidewall(i);
   earliest_collision(i, near, best);
+  // The plate and the lid last: their solver steps towards the horizon, and the earliest pair
+  // collision makes it short.
+  if (geo_.Lz <= 0) next_plate_or_lid(i, best);
   ev_[i] = best;
   calendar_.update(i, best.time);
 }
 
-Event Engine::next_wall_or_crossing(std::int32_t i) const {
+Event Engine::next_crossing_or_sidewall(std::int32_t i) const {
   const Grain& p = g_[i];
   const CellCoord& cc = cells_.cell_of(i);
   const double radius = 0.5 * geo_.sigma;
@@ -376,20 +379,21 @@ Event Engine::next_wall_or_crossing(std::int32_t i) const {
     if (now_ + dt < best.time)
       best = {now_ + dt, -1, 0, EventKind::Sidewall, static_cast<std::uint8_t>(a), upper};
   }
-  // The plate and the lid: transcendental contact, searched only up to the best event so far.
-  if (geo_.Lz <= 0) {
-    const double horizon = best.time - now_;
-    const double dt = physics::oscillating_plane_contact_time(
-        p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, 0.0, +1), horizon);
-    if (dt < kNever && now_ + dt < best.time) best = {now_ + dt, -1, 0, EventKind::Plate, 2, false};
-    if (geo_.lid > 0) {
-      const double h2 = best.time - now_;
-      const double dl = physics::oscillating_plane_contact_time(
-          p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, geo_.lid, -1), h2);
-      if (dl < kNever && now_ + dl < best.time) best = {now_ + dl, -1, 0, EventKind::Lid, 2, true};
-    }
-  }
   return best;
+}
+
+void Engine::next_plate_or_lid(std::int32_t i, Event& best) const {
+  // Transcendental contacts, searched only up to the best event so far.
+  const Grain& p = g_[i];
+  const double radius = 0.5 * geo_.sigma;
+  const double dt = physics::oscillating_plane_contact_time(
+      p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, 0.0, +1), best.time - now_);
+  if (dt < kNever && now_ + dt < best.time) best = {now_ + dt, -1, 0, EventKind::Plate, 2, false};
+  if (geo_.lid > 0) {
+    const double dl = physics::oscillating_plane_contact_time(
+        p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, geo_.lid, -1), best.time - now_);
+    if (dl < kNever && now_ + dl < best.time) best = {now_ + dl, -1, 0, EventKind::Lid, 2, true};
+  }
 }
 
 void Engine::earliest_collision(std::int32_t i, Candidates& near, Event& best) const {

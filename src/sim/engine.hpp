@@ -133,7 +133,8 @@ class Engine {
     CellGrid::Gathered got{0, false};
   };
   void predict(std::int32_t i);
-  events::Event next_wall_or_crossing(std::int32_t i) const;
+  events::Event next_crossing_or_sidewall(std::int32_t i) const;
+  void next_plate_or_lid(std::int32_t i, events::Event& best) const;
   void earliest_collision(std::int32_t i, Candidates& near, events::Event& best) const;
   void collide_pair(std::int32_t i, std::int32_t j);
   void collide_wall(std::int32_t i, const events::Event& ev);
