@@ -14,7 +14,6 @@
 #include <array>
 #include <cstdint>
 #include <cstring>
-#include <limits>
 #include <vector>
 
 #include "core/huge_pages.hpp"
@@ -141,7 +140,6 @@ class CellGrid {
   // A cell's entry: the byte offset of its record in pool_ (a multiple of 16) | its fill.
   static constexpr std::uint32_t kFill = 15;
   std::uint32_t fill(std::int32_t c) const { return entry_[c] & kFill; }
-  Slots& record(std::int32_t c) { return pool_[entry_[c] >> 4]; }
   const Slots& record(std::int32_t c) const { return pool_[entry_[c] >> 4]; }
   struct Spill {
     CellCoord cell;
