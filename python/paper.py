@@ -2,23 +2,37 @@
 """Reproduce the figures and numbers of Moon, Swift & Swinney, "Role of friction in pattern
 formation in oscillated granular layers", Phys. Rev. E 69, 031301 (2004).
 
-    /usr/bin/python3 python/paper.py full  [-j 2] [--out DIR] [--binary build/oscillon] [--no-run]
-    /usr/bin/python3 python/paper.py quick [-j 2] [--out DIR] [--binary build/oscillon] [--no-run]
+    /usr/bin/python3 python/paper.py full  [-j 2] [--out DIR] [--results DIR] [--binary build/oscillon]
+                                           [--no-run] [--only NAME,...] [--redo NAME,...]
+    /usr/bin/python3 python/paper.py quick [same options]
 
 (`make paper` / `make paper-quick`.) Each mode is a list of runs (name, run file under paper/runs/
-or examples/, --set overrides), executed as separate `oscillon` processes, at most -j at a time.
-A mode is resumable: a run whose status.json says "finished" is skipped, a "stopped" or
-"running" one (an interrupted pipeline) is continued with `oscillon resume`, a "failed" one is
-reported (and not retried: a resumed run is bit-identical, it would fail again; delete its
-directory to start it afresh). SIGINT/SIGTERM stop the pipeline cleanly: every running oscillon
-gets one SIGTERM, writes a checkpoint at its next cycle boundary and exits (status 3); the next
-invocation continues. After the runs it analyses their results.h5 and writes the report
-(paper/REPORT.md or paper/REPORT-quick.md) with PNG figures (paper/figures/ or
-paper/figures-quick/) and a machine-readable summary.json in the output directory.
+or examples/, --set overrides), executed as separate `oscillon` processes, at most -j at a time,
+into run directories (paper/out/<mode>/<name>/, or DIR/<name>/ with --out DIR; git-ignored).
 
-Output directories: the runs go to paper/out/<mode>/<name>/ (or DIR/<name>/ with --out DIR, and
-then the report, the figures and summary.json go under DIR too). Per run, the wall time of every
-oscillon process is kept in <out>/timings.json; its log (stdout + stderr) in <out>/logs/.
+What lasts is the results directory (paper/results/ in full mode without --out, committed;
+otherwise <out>/results/; --results DIR overrides): per run a digest.json (the run's definition,
+state, size, wall time and its per-run analysis) and, where the figures need arrays, a digest.h5;
+for a run that others start from also its final checkpoint, final_state.bin.xz. A digest is
+written whenever an oscillon process of the run ends, every ~10 minutes while it runs (from its
+checkpointed results), and at start for every run directory whose digest is missing or older
+than its status.json. The report (paper/REPORT.md or paper/REPORT-quick.md), its PNG figures
+(paper/figures/ or paper/figures-quick/) and summary.json (in the output directory) are made
+from the digests alone, so a checkout holding only the results directory regenerates them
+(--no-run).
+
+A mode is resumable, also on another machine: a run whose digest says "finished" with the
+current definition is skipped (with a different definition: a note, and skipped; --redo NAME
+deletes its directory and digest and runs it again); a run directory whose status.json says
+"stopped" or "running" is continued with `oscillon resume`; a "failed" run is reported and not
+retried (a resumed run is bit-identical, it would fail again; --redo starts it afresh); a run
+without a run directory (a stopped or running digest on a new machine, or none) is started. A run
+that starts from another run's final state waits for it, and takes its checkpoint.bin, or the
+unpacked and verified final_state.bin.xz when its directory is gone. --only NAME,... runs only
+those (the report is about every run, as always). SIGINT/SIGTERM stop the pipeline cleanly:
+every running oscillon gets one SIGTERM, writes a checkpoint at its next cycle boundary and exits
+(status 3); the next invocation continues. Per run, the wall time of every oscillon process is
+kept in <out>/timings.json; its log (stdout + stderr) in <out>/logs/.
 
 Exit status: 0 all runs finished (and, in quick mode, every asserted fact holds); 1 a run failed
 or could not start, or an error; 3 interrupted (resumable); 4 quick mode: a fact failed.
@@ -31,16 +45,20 @@ import argparse
 import ctypes
 import datetime
 import fcntl
+import hashlib
 import json
+import lzma
 import math
 import os
 import shlex
+import shutil
 import signal
 import subprocess
 import sys
 import time
+import traceback
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -81,12 +99,15 @@ class Run:
     start_from: Optional[str] = None  # run whose final checkpoint is system.initial_state
     what: str = ""                  # one line for the report
 
-    def definition(self, out: str) -> dict:
-        return {"file": self.file, "sets": list(self.all_sets(out))}
+    def definition(self) -> dict:
+        """What the run is, as its digest records it: the run file, the --set overrides and the
+        run whose final state is its initial state, by name (its path differs per machine)."""
+        return {"file": self.file, "sets": list(self.sets), "initial_state": self.start_from}
 
-    def all_sets(self, out: str) -> Tuple[str, ...]:
-        if self.start_from:
-            return (f"system.initial_state={os.path.join(out, self.start_from)}",) + self.sets
+    def all_sets(self, initial_state: Optional[str]) -> Tuple[str, ...]:
+        """The --set overrides, with system.initial_state = the path of the state to start from."""
+        if initial_state:
+            return (f"system.initial_state={initial_state}",) + self.sets
         return self.sets
 
 
@@ -222,15 +243,11 @@ FIG1_FRAMES = {"full": 10, "quick": 5}
 
 
 # =============================================================================================
-# Executing the runs
+# What lasts: the results directory (per run: digest.json, digest.h5, final_state.bin.xz)
 # =============================================================================================
-def _pdeathsig() -> None:
-    """In the child: SIGTERM when the pipeline dies (even by SIGKILL), so that no oscillon is
-    left running unattended in a run directory that the next pipeline would resume."""
-    try:
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
+DIGEST_JSON, DIGEST_H5, FINAL_STATE_XZ = "digest.json", "digest.h5", "final_state.bin.xz"
+FINAL_STATE_SUFFIX = ".final_state.bin"  # <out>/<run>.final_state.bin: an unpacked final state
+DIGEST_REFRESH_S = 600  # a running run's digest is rewritten at most this often
 
 
 def read_json(path: str) -> dict:
@@ -241,14 +258,181 @@ def read_json(path: str) -> dict:
         return {}
 
 
+def _fsync_replace(tmp: str, path: str) -> None:
+    with open(tmp, "rb") as fh:
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
 def write_json_atomic(path: str, data) -> None:
+    """Stable JSON (sorted keys, indent 1: readable git diffs), written to a temporary file and
+    renamed into place."""
     tmp = path + ".tmp"
     with open(tmp, "w") as fh:
         json.dump(data, fh, indent=1, sort_keys=True)
         fh.write("\n")
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    _fsync_replace(tmp, path)
+
+
+def write_h5_atomic(path: str, arrays: Dict[str, np.ndarray]) -> None:
+    """Datasets named like "hydro/nu", gzip-compressed (shuffled), without time stamps (an
+    unchanged array rewrites the same bytes)."""
+    import h5py
+    tmp = path + ".tmp"
+    with h5py.File(tmp, "w") as f:
+        for name, a in sorted(arrays.items()):
+            a = np.asarray(a)
+            packed = dict(compression="gzip", compression_opts=9, shuffle=True) if a.size > 1 else {}
+            f.create_dataset(name, data=a, track_times=False, **packed)
+    _fsync_replace(tmp, path)
+
+
+def for_display(a: np.ndarray) -> np.ndarray:
+    """An array the figures only draw: whole numbers (column densities count grains) as uint8
+    or uint16, losslessly; other values as float16 (3 significant digits)."""
+    a = np.asarray(a)
+    if a.size and np.all(np.isfinite(a)) and np.all(a == np.round(a)) and a.min() >= 0:
+        return a.astype(np.uint8 if a.max() < 256 else np.uint16)
+    return a.astype(np.float16)
+
+
+def as_f32(a: np.ndarray) -> np.ndarray:
+    return np.asarray(a, dtype=np.float32)
+
+
+def sha256_of(path: str) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def store_final_state(checkpoint: str, dest_xz: str) -> dict:
+    """Compresses a run's final checkpoint (lzma) to dest_xz; returns its record for the run's
+    digest.json: file, sha256 and size of the checkpoint itself, size compressed."""
+    os.makedirs(os.path.dirname(dest_xz), exist_ok=True)
+    tmp = dest_xz + ".tmp"
+    with open(checkpoint, "rb") as src, lzma.open(tmp, "wb") as dst:
+        shutil.copyfileobj(src, dst, 1 << 20)
+    _fsync_replace(tmp, dest_xz)
+    return {"file": FINAL_STATE_XZ, "sha256": sha256_of(checkpoint),
+            "bytes": os.path.getsize(checkpoint), "xz_bytes": os.path.getsize(dest_xz)}
+
+
+def unpack_final_state(src_xz: str, dest: str, sha256: str) -> str:
+    """The final state src_xz unpacked to dest and checked against sha256 (a dest that already
+    matches is kept); returns dest. ValueError when the content does not match (a damaged or
+    replaced file: the dependent run must not start from it)."""
+    if os.path.exists(dest) and sha256_of(dest) == sha256:
+        return dest
+    tmp = dest + ".tmp"
+    try:
+        with lzma.open(src_xz, "rb") as src, open(tmp, "wb") as dst:
+            shutil.copyfileobj(src, dst, 1 << 20)
+    except lzma.LZMAError as exc:
+        os.remove(tmp)
+        raise ValueError(f"{src_xz} is damaged: {exc}") from exc
+    got = sha256_of(tmp)
+    if got != sha256:
+        os.remove(tmp)
+        raise ValueError(f"{src_xz} unpacks to sha256 {got[:12]}…, its digest says {sha256[:12]}…")
+    _fsync_replace(tmp, dest)
+    return dest
+
+
+def initial_state_run(path: str) -> str:
+    """The run named by an initial-state path as the pipeline passes it: <out>/<run> (a run
+    directory), <out>/<run>/checkpoint.bin or <out>/<run>.final_state.bin."""
+    p = os.path.normpath(path)
+    base = os.path.basename(p)
+    if base == "checkpoint.bin":
+        return os.path.basename(os.path.dirname(p))
+    if base.endswith(FINAL_STATE_SUFFIX):
+        return base[:-len(FINAL_STATE_SUFFIX)]
+    return base
+
+
+def recorded_definition(meta: dict) -> dict:
+    """The definition (Run.definition) of the run a directory holds, from what oscillon recorded
+    in its metadata.json: the run file (relative to the repository when it lies in it) and the
+    --set overrides, the initial state by run name."""
+    f = meta.get("run_file", "")
+    if os.path.isabs(f) and os.path.commonpath([f, ROOT]) == ROOT:
+        f = os.path.relpath(f, ROOT)
+    sets, init = [], None
+    for s in meta.get("overrides", []):
+        key, _, value = s.partition("=")
+        if key == "system.initial_state":
+            init = initial_state_run(value)
+        else:
+            sets.append(s)
+    return {"file": f, "sets": sets, "initial_state": init}
+
+
+def read_digest(results: str, name: str) -> Optional[dict]:
+    doc = read_json(os.path.join(results, name, DIGEST_JSON))
+    return doc or None
+
+
+def write_digest_files(results: str, name: str, doc: dict, arrays: Dict[str, np.ndarray]) -> None:
+    """digest.h5 first, then digest.json (which names its arrays): a reader never finds a JSON
+    that promises arrays not yet there. A digest without arrays removes a stale digest.h5."""
+    d = os.path.join(results, name)
+    os.makedirs(d, exist_ok=True)
+    h5 = os.path.join(d, DIGEST_H5)
+    if arrays:
+        write_h5_atomic(h5, arrays)
+    elif os.path.exists(h5):
+        os.remove(h5)
+    doc["arrays"] = sorted(arrays)
+    write_json_atomic(os.path.join(d, DIGEST_JSON), jsonable(doc))
+
+
+def read_digest_arrays(results: str, name: str) -> Dict[str, np.ndarray]:
+    path = os.path.join(results, name, DIGEST_H5)
+    if not os.path.exists(path):
+        return {}
+    import h5py
+    out: Dict[str, np.ndarray] = {}
+    with h5py.File(path, "r") as f:
+        f.visititems(lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None)
+    return out
+
+
+def nan_for_null(o):
+    """A digest's analysis as it was computed: JSON has no NaN (jsonable writes null)."""
+    if isinstance(o, dict):
+        return {k: nan_for_null(v) for k, v in o.items()}
+    if isinstance(o, list):
+        return [nan_for_null(v) for v in o]
+    return nan() if o is None else o
+
+
+def jsonable(o):
+    if isinstance(o, dict):
+        return {str(k): jsonable(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [jsonable(v) for v in o]
+    if isinstance(o, (np.floating, float)):
+        return float(o) if math.isfinite(float(o)) else None
+    if isinstance(o, (np.integer,)):
+        return int(o)
+    if isinstance(o, np.bool_):
+        return bool(o)
+    return o
+
+
+# =============================================================================================
+# Executing the runs
+# =============================================================================================
+def _pdeathsig() -> None:
+    """In the child: SIGTERM when the pipeline dies (even by SIGKILL), so that no oscillon is
+    left running unattended in a run directory that the next pipeline would resume."""
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
 
 
 def run_state(d: str) -> str:
@@ -264,9 +448,46 @@ def run_state(d: str) -> str:
     return st if st in ("running", "stopped") else "stopped"
 
 
+def decide(r: Run, digest: Optional[dict], dir_state: str) -> Tuple[str, str]:
+    """What to do with run r, from its digest and the state of its run directory (run_state):
+    ("resume", "")      a run directory to continue;
+    ("finished", note)  skip it; the note (logged) when its definition has changed since;
+    ("failed", error)   skip it and report it (a failed run would fail again);
+    ("run", "")         start it: no run directory (a stopped or running digest from another
+                        machine is replaced by the new run's own), or ("run-force", "") over a
+                        directory killed before its first checkpoint."""
+    if dir_state in ("running", "stopped"):
+        return "resume", ""
+    state = dir_state if dir_state in ("finished", "failed") else (digest or {}).get("state")
+    if state == "finished":
+        if digest and digest.get("definition") != r.definition():
+            return "finished", (f"finished, but its definition changed since (was "
+                                f"{json.dumps(digest.get('definition'))}, now "
+                                f"{json.dumps(r.definition())}; --redo {r.name} runs it again)")
+        return "finished", ""
+    if state == "failed":
+        return "failed", (digest or {}).get("error", "")
+    return ("run-force" if dir_state == "fresh" else "run"), ""
+
+
+def last_error_line(path: str) -> str:
+    try:
+        with open(path, errors="replace") as fh:
+            lines = [ln.strip() for ln in fh if ln.strip()]
+    except OSError:
+        return ""
+    for ln in reversed(lines):
+        if "error" in ln.lower():
+            return ln[:400]
+    return lines[-1][:400] if lines else ""
+
+
 class Pipeline:
-    def __init__(self, mode: str, runs: List[Run], out: str, binary: str, jobs: int):
+    def __init__(self, mode: str, runs: List[Run], out: str, results: str, binary: str, jobs: int):
         self.mode, self.runs, self.out, self.binary, self.jobs = mode, runs, out, binary, jobs
+        self.results = results
+        self.by_name = {r.name: r for r in runs}
+        self.dependents = {r.start_from for r in runs if r.start_from}  # runs others start from
         self.timings_path = os.path.join(out, "timings.json")
         self.timings = read_json(self.timings_path)
         self.outcome: Dict[str, str] = {}   # name -> finished | failed | blocked | error | stopped
@@ -274,10 +495,107 @@ class Pipeline:
         self.stop = 0                       # signals received
         self.running: Dict[str, Tuple[subprocess.Popen, float, str, object]] = {}
         self.started = 0                    # oscillon processes started by this invocation
+        self.digest_at: Dict[str, float] = {}  # when a running run's digest was last written
 
     def dir(self, r: Run) -> str:
         return os.path.join(self.out, r.name)
 
+    def digest(self, name: str) -> Optional[dict]:
+        return read_digest(self.results, name)
+
+    # --- digests and final states -------------------------------------------------------------
+    def write_digest(self, r: Run, error: str = "") -> Optional[dict]:
+        """(Re)writes r's digest from its run directory; for a finished run that others start
+        from, also stores its final state. Returns the digest (None if it could not be made)."""
+        d = self.dir(r)
+        try:
+            doc, arrays = make_digest(r, d, self.mode)
+            if doc["wall_s"] is None:  # no wall time in status.json: the pipeline's timings
+                tim = self.timings.get(r.name, {}).get("sessions", [])
+                doc["wall_s"] = sum(s["wall_s"] for s in tim) if tim else None
+            if doc["state"] == "failed" or error:
+                doc["error"] = (error or last_error_line(os.path.join(self.out, "logs", r.name + ".log"))
+                                or last_error_line(os.path.join(d, "log.txt")))
+            if r.name in self.dependents and doc["state"] == "finished":
+                doc["final_state"] = self.keep_final_state(r)
+            write_digest_files(self.results, r.name, doc, arrays)
+        except Exception as exc:  # a damaged run directory must not stop the pipeline: report
+            traceback.print_exc()
+            log(f"note   {r.name}: cannot write its digest ({exc})")
+            return None
+        return doc
+
+    def keep_final_state(self, r: Run) -> dict:
+        """The record of r's final state in results/ (digest.json "final_state"), compressed from
+        its checkpoint.bin unless the stored one already is that checkpoint."""
+        ck = os.path.join(self.dir(r), "checkpoint.bin")
+        xz = os.path.join(self.results, r.name, FINAL_STATE_XZ)
+        old = (self.digest(r.name) or {}).get("final_state")
+        if old and os.path.exists(xz) and old.get("sha256") == sha256_of(ck):
+            return old
+        rec = store_final_state(ck, xz)
+        log(f"store  {r.name}: final state ({rec['bytes'] / 1e6:.1f} MB) -> {xz} "
+            f"({rec['xz_bytes'] / 1e6:.1f} MB)")
+        return rec
+
+    def refresh_digests(self) -> None:
+        """At start: a digest for every run directory whose digest is missing or older than its
+        status.json, or whose final state others start from is not stored yet."""
+        for r in self.runs:
+            d = self.dir(r)
+            status = os.path.join(d, "status.json")
+            if not (os.path.exists(status) and os.path.exists(os.path.join(d, "config.json"))):
+                continue
+            dj = os.path.join(self.results, r.name, DIGEST_JSON)
+            stale = not os.path.exists(dj) or os.path.getmtime(dj) < os.path.getmtime(status)
+            state = run_state(d)
+            unstored = (r.name in self.dependents and state == "finished"
+                        and not os.path.exists(os.path.join(self.results, r.name, FINAL_STATE_XZ)))
+            if stale or unstored:
+                log(f"digest {r.name}: from its run directory ({state})")
+                self.write_digest(r)
+
+    def refresh_running(self) -> None:
+        """The digest of a running run from its checkpointed results: at most every
+        DIGEST_REFRESH_S, and only when a checkpoint came since the last one."""
+        now = time.monotonic()
+        for name in self.running:
+            if now - self.digest_at.get(name, now) < DIGEST_REFRESH_S:
+                continue
+            self.digest_at[name] = now
+            status = os.path.join(self.out, name, "status.json")
+            dj = os.path.join(self.results, name, DIGEST_JSON)
+            if os.path.exists(status) and (not os.path.exists(dj)
+                                           or os.path.getmtime(dj) < os.path.getmtime(status)):
+                self.write_digest(self.by_name[name])
+
+    def initial_state(self, r: Run, waiting: set) -> Tuple[Optional[str], str]:
+        """The path of the state r starts from, and "": the checkpoint of its run directory, or
+        else the final state stored in results/, unpacked and verified. (None, "wait") while that
+        run is still to run in this invocation; (None, why) when r cannot start."""
+        dep = r.start_from
+        if dep in waiting:
+            return None, "wait"
+        dep_dir = os.path.join(self.out, dep)
+        ck = os.path.join(dep_dir, "checkpoint.bin")
+        if run_state(dep_dir) == "finished" and os.path.exists(ck):
+            return ck, ""
+        dd = self.digest(dep) or {}
+        if dd.get("state") != "finished":
+            return None, f"its initial state {dep} did not finish ({dd.get('state', 'not run')})"
+        rec = dd.get("final_state") or {}
+        xz = os.path.join(self.results, dep, FINAL_STATE_XZ)
+        if not rec.get("sha256") or not os.path.exists(xz):
+            return None, f"its initial state {dep} finished, but neither {dep_dir} nor {xz} is here"
+        try:
+            path = unpack_final_state(xz, os.path.join(self.out, dep + FINAL_STATE_SUFFIX),
+                                      rec["sha256"])
+        except ValueError as exc:
+            return None, f"its initial state {dep}: {exc}"
+        log(f"state  {r.name}: starts from {path} (unpacked from {xz}, sha256 checked)")
+        return path, ""
+
+    # --- processes ----------------------------------------------------------------------------
     def _signal(self, signum, _frame) -> None:
         self.stop += 1
         # First signal: one SIGTERM each (checkpoint at the next cycle boundary, exit 3).
@@ -294,15 +612,15 @@ class Pipeline:
                 except ProcessLookupError:
                     pass
 
-    def launch(self, r: Run, state: str) -> None:
+    def launch(self, r: Run, action: str, initial_state: Optional[str] = None) -> None:
         d = self.dir(r)
-        if state in ("running", "stopped"):
+        if action == "resume":
             cmd, kind = [self.binary, "resume", d, "-q"], "resume"
-        else:
-            cmd = [self.binary, "run", os.path.join(ROOT, r.file), "-o", d, "-q"]
-            if state == "fresh":
+        else:  # the run file relative to the repository (the cwd): metadata.json records it so
+            cmd = [self.binary, "run", r.file, "-o", d, "-q"]
+            if action == "run-force":
                 cmd.append("--force")
-            for s in r.all_sets(self.out):
+            for s in r.all_sets(initial_state):
                 cmd += ["--set", s]
             kind = "run"
         os.makedirs(os.path.join(self.out, "logs"), exist_ok=True)
@@ -310,17 +628,18 @@ class Pipeline:
         fh.write(f"\n### {datetime.datetime.now().isoformat(timespec='seconds')}  "
                  f"{' '.join(shlex.quote(c) for c in cmd)}\n")
         fh.flush()
-        rec = self.timings.setdefault(r.name, {"sessions": []})
-        rec["definition"] = r.definition(self.out)
-        log(f"{kind:6s} {r.name}" + (f" (was {state})" if kind == "resume" else "") + ": " +
+        self.timings.setdefault(r.name, {"sessions": []})
+        log(f"{kind:6s} {r.name}" + (f" (was {run_state(d)})" if kind == "resume" else "") + ": " +
             " ".join(shlex.quote(os.path.relpath(c, ROOT) if c.startswith(ROOT) else c)
                      for c in cmd[1:]))
         p = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, cwd=ROOT,
                              preexec_fn=_pdeathsig, start_new_session=True)
         self.running[r.name] = (p, time.monotonic(), kind, fh)
+        self.digest_at[r.name] = time.monotonic()
         self.started += 1
 
     def reap(self, name: str) -> None:
+        """A process has ended: its timing, its outcome, and at once the run's digest."""
         p, t0, kind, fh = self.running.pop(name)
         wall = time.monotonic() - t0
         fh.close()
@@ -344,54 +663,54 @@ class Pipeline:
             msg = last_error_line(os.path.join(self.out, "logs", name + ".log"))
             self.messages[name] = msg
             log(f"FAIL   {name}: exit status {rc} after {wall:.1f} s: {msg}")
+        if state != "absent":
+            self.write_digest(self.by_name[name], error=self.messages.get(name, ""))
 
-    def execute(self) -> int:
+    def execute(self, selected: Sequence[str]) -> int:
+        """Runs the runs named in `selected` (in the order of the mode's list); 0 when every one
+        of them finished."""
         os.makedirs(self.out, exist_ok=True)
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._signal)
-        pending = list(self.runs)
-        by_name = {r.name: r for r in self.runs}
+        pending = [r for r in self.runs if r.name in selected]
         last_progress = time.monotonic()
         while pending or self.running:
             for r in list(pending):
                 if self.stop or len(self.running) >= self.jobs:
                     break
-                state = run_state(self.dir(r))
-                if state == "finished":
+                action, note = decide(r, self.digest(r.name), run_state(self.dir(r)))
+                if action == "finished":
                     self.outcome[r.name] = "finished"
-                    old = self.timings.get(r.name, {}).get("definition")
-                    if old is not None and old != r.definition(self.out):
-                        log(f"note   {r.name}: finished, but its definition changed since "
-                            f"(delete {self.dir(r)} to redo it)")
+                    if note:
+                        log(f"note   {r.name}: {note}")
                     pending.remove(r)
                     continue
-                if state == "failed":
+                if action == "failed":
                     self.outcome[r.name] = "failed"
-                    self.messages[r.name] = last_error_line(
-                        os.path.join(self.out, "logs", r.name + ".log")) or \
-                        last_error_line(os.path.join(self.dir(r), "log.txt"))
-                    log(f"FAIL   {r.name}: failed in an earlier session (not retried; delete "
-                        f"{self.dir(r)} to start it afresh): {self.messages[r.name]}")
+                    self.messages[r.name] = note
+                    log(f"FAIL   {r.name}: failed in an earlier session (not retried; --redo "
+                        f"{r.name} starts it afresh): {note}")
                     pending.remove(r)
                     continue
-                if r.start_from and state in ("absent", "fresh"):
-                    dep = by_name[r.start_from]
-                    dep_state = self.outcome.get(dep.name)
-                    if dep_state in ("failed", "error", "blocked"):
+                init = None
+                if r.start_from and action != "resume":
+                    init, why = self.initial_state(r, {p.name for p in pending} | set(self.running))
+                    if why == "wait":
+                        continue
+                    if init is None:
                         self.outcome[r.name] = "blocked"
-                        self.messages[r.name] = f"its initial state {dep.name} did not finish"
-                        log(f"skip   {r.name}: {self.messages[r.name]}")
+                        self.messages[r.name] = why
+                        log(f"skip   {r.name}: {why}")
                         pending.remove(r)
                         continue
-                    if dep_state != "finished":
-                        continue  # wait for it
                 pending.remove(r)
-                self.launch(r, state)
+                self.launch(r, action, init)
             if self.stop and not self.running:
                 break
             for name in list(self.running):
                 if self.running[name][0].poll() is not None:
                     self.reap(name)
+            self.refresh_running()
             if self.running and time.monotonic() - last_progress > 60:
                 last_progress = time.monotonic()
                 parts = []
@@ -400,31 +719,17 @@ class Pipeline:
                     parts.append(f"{name} (checkpoint at cycle {s.get('cycle', '?')})")
                 log("running: " + ", ".join(parts))
             time.sleep(0.25)
-        for r in pending:
-            st = run_state(self.dir(r))
-            self.outcome.setdefault(r.name, "not started" if st == "absent" else st)
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, signal.SIG_DFL)
         if self.stop:
             return 3
-        return 0 if all(self.outcome.get(r.name) == "finished" for r in self.runs) else 1
-
-
-def last_error_line(path: str) -> str:
-    try:
-        with open(path, errors="replace") as fh:
-            lines = [ln.strip() for ln in fh if ln.strip()]
-    except OSError:
-        return ""
-    for ln in reversed(lines):
-        if "error" in ln.lower():
-            return ln[:400]
-    return lines[-1][:400] if lines else ""
+        return 0 if all(self.outcome.get(n) == "finished" for n in selected) else 1
 
 
 # =============================================================================================
-# Analysis helpers
+# Per-run digests: one run directory -> digest.json (its analysis) + digest.h5 (arrays)
 # =============================================================================================
+# Everything here reads one run directory (RunDir); nothing here compares runs.
 def nan() -> float:
     return float("nan")
 
@@ -447,22 +752,6 @@ def mean_sem(x: np.ndarray) -> Tuple[float, float, float]:
 
 def gamma_round(g: float) -> float:
     return round(float(g), 6)
-
-
-def run_info(run: RunDir, ts: dict) -> dict:
-    cfg = run.config["system"]
-    info = {"N": int(cfg["N"]), "Lx": float(cfg["Lx"]), "Ly": float(cfg["Ly"]),
-            "H": float(run.layer_depth), "stages": len(run.config.get("stage", [])),
-            "cycles": int(sum(int(s["cycles"]) for s in run.config.get("stage", []))),
-            "cycles_done": int(len(ts.get("cycle", []))),
-            "collisions": nan()}
-    if ts and "pair_collisions" in ts:
-        info["collisions"] = float(np.sum(ts["pair_collisions"]) + np.sum(ts["plate_collisions"])
-                                   + np.sum(ts["wall_collisions"]))
-    meta = run.metadata
-    info["version"] = f"{meta.get('oscillon_version', '?')} ({meta.get('git_commit', '?')})"
-    return info
-
 
 def stage_rows(ts: dict, stage: int) -> np.ndarray:
     return np.flatnonzero(ts["stage"].astype(int) == stage) if ts else np.zeros(0, int)
@@ -505,9 +794,7 @@ def impact_from_rate(rate: np.ndarray, fraction: float = 0.5) -> float:
     return float((x + 0.25) % 1.0)
 
 
-# =============================================================================================
-# Fig. 1
-# =============================================================================================
+# --- Fig. 1 (per run) ------------------------------------------------------------------------
 def fig1_stages(run: RunDir, n_frames: int) -> List[dict]:
     st = run.strobe()
     rows = []
@@ -601,83 +888,13 @@ RULE_GAMMA_C = (
     "Gamma_c - Gamma_d (uncertainty: one step)")
 
 
-def amplitude_at_reduced(rows: List[dict], gc: float, eps: float) -> float:
-    up = sorted([r for r in rows if r["dir"] > 0 and r["complete"]], key=lambda r: r["Gamma"])
-    if not finite(gc) or len(up) < 2:
-        return nan()
-    g = np.array([r["Gamma"] for r in up])
-    a = np.array([r["amp"] for r in up])
-    x = gc * (1 + eps)
-    if x < g[0] or x > g[-1]:
-        return nan()
-    return float(np.interp(x, g, a))
-
-
-def analyse_fig1(runs: Dict[str, RunDir], mode: str) -> dict:
+def digest_fig1(run: RunDir, variant: str, mode: str) -> Tuple[dict, Dict[str, np.ndarray]]:
     n_frames = FIG1_FRAMES[mode]
-    res = {"n_frames": n_frames, "branches": {}}
-    for variant, run in runs.items():
-        rows = fig1_stages(run, n_frames)
-        res["branches"][variant] = {"rows": rows, **onset_analysis(rows)}
-    fr, fl = res["branches"].get("frictional"), res["branches"].get("frictionless")
-    res["ratio"] = res["ratio_err"] = nan()
-    res["amp_ratio"] = {}
-    if fr and fl and finite(fr["Gamma_c"]) and finite(fl["Gamma_c"]):
-        r = fl["Gamma_c"] / fr["Gamma_c"]
-        res["ratio"] = r
-        res["ratio_err"] = r * math.hypot(fl["Gamma_c_err"] / fl["Gamma_c"],
-                                          fr["Gamma_c_err"] / fr["Gamma_c"])
-        for eps in (0.1, 0.2, 0.3):
-            a_fr = amplitude_at_reduced(fr["rows"], fr["Gamma_c"], eps)
-            a_fl = amplitude_at_reduced(fl["rows"], fl["Gamma_c"], eps)
-            if finite(a_fr) and finite(a_fl) and a_fr > 0:
-                res["amp_ratio"][f"{eps:.1f}"] = {"frictional": a_fr, "frictionless": a_fl,
-                                                  "ratio": a_fl / a_fr}
-    # Amplitudes at a common Gamma (the quick mode's weaker fact).
-    res["common"] = {}
-    if fr and fl:
-        for g in sorted({r["Gamma"] for r in fr["rows"]} & {r["Gamma"] for r in fl["rows"]}):
-            a = [r["amp"] for r in fr["rows"] if r["Gamma"] == g and r["complete"]]
-            b = [r["amp"] for r in fl["rows"] if r["Gamma"] == g and r["complete"]]
-            if a and b:
-                res["common"][f"{g:g}"] = {"frictional": float(np.mean(a)),
-                                           "frictionless": float(np.mean(b))}
-    return res
+    rows = fig1_stages(run, n_frames)
+    return {"n_frames": n_frames, "rows": rows, **onset_analysis(rows)}, {}
 
 
-def plot_fig1(res: dict, path: str) -> bool:
-    br = res["branches"]
-    if not br:
-        return False
-    fig, axes = plt.subplots(1, len(br), figsize=(5.2 * len(br), 4.2), squeeze=False)
-    for ax, (variant, b) in zip(axes[0], sorted(br.items())):
-        for d, color, label in ((-1, "0.6", r"decreasing $\Gamma$"), (1, "k", r"increasing $\Gamma$")):
-            rr = sorted([r for r in b["rows"] if r["dir"] == d], key=lambda r: r["Gamma"])
-            if rr:
-                ax.errorbar([r["Gamma"] for r in rr], [r["amp"] for r in rr],
-                            yerr=[r["amp_std"] for r in rr], fmt="o-", color=color, ms=4,
-                            lw=1.2, capsize=3, label=label)
-        if finite(b["threshold"]):
-            ax.axhline(b["threshold"], color="C0", lw=0.8, ls=":",
-                       label=f"threshold 3 a_flat = {b['threshold']:.2f}")
-        if finite(b["Gamma_c"]):
-            ax.axvline(b["Gamma_c"], color="C3", lw=0.8, ls="--",
-                       label=rf"$\Gamma_c$ = {b['Gamma_c']:.2f}")
-        ax.set_xlabel(r"$\Gamma$")
-        ax.set_ylabel(r"amplitude of the most intense mode / $\sigma$")
-        ax.set_ylim(bottom=0)
-        ax.set_title(f"{variant}: mean $\\pm$ std over the last {res['n_frames']} f/2 frames",
-                     fontsize=9)
-        ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return True
-
-
-# =============================================================================================
-# Fig. 2
-# =============================================================================================
+# --- Fig. 2 (per run) ------------------------------------------------------------------------
 def wander(profile: np.ndarray, Lx: float) -> dict:
     """Dominant Fourier mode of the y-averaged column density of each frame, its phase as a
     peak position, and the rms displacement per strobed frame."""
@@ -705,15 +922,21 @@ def wander(profile: np.ndarray, Lx: float) -> dict:
             "mode_amp": float(np.mean(np.abs(F[:, m])) * 2 / nx)}
 
 
-def analyse_fig2(run: RunDir) -> dict:
+def fig2_frames(stage: np.ndarray, first: int, second: int) -> Tuple[np.ndarray, np.ndarray]:
+    """Fig. 2's frames (indices into the strobed frames) before the switch (the second half of
+    the frictional stage: the pattern has formed) and after it (the frictionless stage without
+    its frame 0, which shows the previous stage's state)."""
+    i0, i1 = np.flatnonzero(stage == first), np.flatnonzero(stage == second)
+    return i0[len(i0) // 2:], i1[1:]
+
+
+def digest_fig2(run: RunDir, variant: str, mode: str) -> Tuple[dict, Dict[str, np.ndarray]]:
     st = run.strobe()
     stages = run.stages()
     if st is None or len(st) == 0 or st.profile is None or len(stages) < 2:
-        return {}
+        return {}, {}
     Lx = float(run.config["system"]["Lx"])
-    i0, i1 = st.of_stage(stages[0].index), st.of_stage(stages[1].index)
-    before = i0[len(i0) // 2:]          # the second half: the pattern has formed
-    after = i1[1:]                      # frame 0 of a stage shows the previous stage's state
+    before, after = fig2_frames(st["stage"].astype(int), stages[0].index, stages[1].index)
     res = {"before": wander(st.profile[before], Lx), "after": wander(st.profile[after], Lx),
            "frames_before": int(len(before)), "frames_after": int(len(after)),
            "cycles_before": [int(st["cycle"][before[0]]), int(st["cycle"][before[-1]])] if len(before) else [],
@@ -729,247 +952,90 @@ def analyse_fig2(run: RunDir) -> dict:
                                                   b["rms_step_err"] / b["rms_step"])
                         if finite(res["ratio"]) and a["rms_step"] > 0 else nan())
     res["switch_cycle"] = stages[1].first_cycle
-    return res
+    # The space-time diagram: the y-averaged column density of every strobed frame.
+    arrays = {"strobe/profile": for_display(st.profile), "strobe/cycle": st["cycle"].astype(np.int32),
+              "strobe/stage": st["stage"].astype(np.int16)}
+    return res, arrays
 
 
-def plot_fig2(run: RunDir, res: dict, path: str) -> bool:
-    st = run.strobe()
-    if st is None or st.profile is None or len(st) < 2:
-        return False
-    Lx = float(run.config["system"]["Lx"])
-    sw = run.stages()[1].first_cycle
-    t = st["cycle"] - sw
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 6), gridspec_kw={"width_ratios": [3, 1.4]},
-                                  sharey=True)
-    dt = float(np.median(np.diff(t))) if len(t) > 1 else 2.0
-    ax.imshow(st.profile, cmap="gray", aspect="auto", interpolation="nearest",
-              extent=[0, Lx, t[-1] + dt / 2, t[0] - dt / 2])
-    ax.axhline(0, color="w", ls="--", lw=1.2)
-    ax.set_xlabel(r"$x\ /\ \sigma$")
-    ax.set_ylabel(r"$t\ /\ T$ (friction removed at $t = 0$)")
-    ax.set_title("f/2-strobed y-averaged column density (white = more grains)", fontsize=9)
-    for key, color in (("before", "k"), ("after", "C3")):
-        w = res.get(key) or {}
-        if not w:
-            continue
-        idx = st.of_stage(0) if key == "before" else st.of_stage(1)
-        idx = idx[len(idx) // 2:] if key == "before" else idx[1:]
-        x = np.asarray(w["x"])
-        ax2.plot(x - x.mean(), t[idx], "-", color=color, lw=1,
-                 label=f"{key}: rms step {w['rms_step']:.2f}$\\sigma$/frame")
-    ax2.axhline(0, color="0.5", ls="--", lw=0.8)
-    ax2.set_xlabel(r"peak position $-$ its mean / $\sigma$")
-    ax2.set_title("dominant mode's phase as a position", fontsize=9)
-    ax2.legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return True
+# --- Sec. IV C (per run) ---------------------------------------------------------------------
+def digest_sec4c(run: RunDir, variant: str, mode: str) -> Tuple[Optional[dict], Dict[str, np.ndarray]]:
+    """The measure stage's collision counts and E_rot/E_trans (None before it has a cycle)."""
+    ts = run.timeseries()
+    idx = stage_rows(ts, measure_stage(run))
+    if len(idx) == 0:
+        return None, {}
+    N = float(run.config["system"]["N"])
+    part = ts["collisions_per_grain"][idx]
+    events = (ts["pair_collisions"][idx] + ts["plate_collisions"][idx]
+              + ts["wall_collisions"][idx]) / N
+    cond, var = variant.split(":")
+    m1, e1, _ = mean_sem(part)
+    m2, e2, _ = mean_sem(events)
+    m3, e3, _ = mean_sem(ts["rot_trans_ratio"][idx])
+    return {"condition": cond, "variant": var, "cycles": int(len(idx)),
+            "participations": m1, "participations_err": e1,
+            "events": m2, "events_err": e2, "ratio": m3, "ratio_err": e3,
+            "plate_per_grain": float(np.mean(ts["plate_collisions"][idx]) / N)}, {}
 
 
-# =============================================================================================
-# Sec. IV C
-# =============================================================================================
-# (condition, variant) -> (collisions per grain per cycle, E_rot/E_trans) as printed in Sec. IV C
-SEC4C_PAPER = {("a", "frictional"): (204, 0.029), ("b", "frictional"): (89, 0.044),
-               ("a", "frictionless"): (99, None), ("b", "frictionless"): (44, None),
-               ("a", "frictionless-e05"): (203, None), ("b", "frictionless-e05"): (100, None)}
-
-
-def analyse_sec4c(runs: Dict[str, RunDir]) -> dict:
-    res = {"runs": {}}
-    for variant, run in runs.items():
-        ts = run.timeseries()
-        if not ts:
-            continue
-        idx = stage_rows(ts, measure_stage(run))
-        if len(idx) == 0:
-            continue
-        N = float(run.config["system"]["N"])
-        part = ts["collisions_per_grain"][idx]
-        events = (ts["pair_collisions"][idx] + ts["plate_collisions"][idx]
-                  + ts["wall_collisions"][idx]) / N
-        cond, var = variant.split(":")
-        p = SEC4C_PAPER.get((cond, var), (None, None))
-        m1, e1, _ = mean_sem(part)
-        m2, e2, _ = mean_sem(events)
-        m3, e3, _ = mean_sem(ts["rot_trans_ratio"][idx])
-        res["runs"][variant] = {"condition": cond, "variant": var, "cycles": int(len(idx)),
-                                "participations": m1, "participations_err": e1,
-                                "events": m2, "events_err": e2, "ratio": m3, "ratio_err": e3,
-                                "plate_per_grain": float(np.mean(ts["plate_collisions"][idx]) / N),
-                                "paper_collisions": p[0], "paper_ratio": p[1]}
-    # Which definition is closer to the paper's numbers: mean |log(ours / paper)|.
-    dev = {}
-    for key in ("participations", "events"):
-        d = [abs(math.log(r[key] / r["paper_collisions"])) for r in res["runs"].values()
-             if r["paper_collisions"] and finite(r[key]) and r[key] > 0]
-        dev[key] = float(np.mean(d)) if d else nan()
-    res["log_dev"] = dev
-    res["closer"] = (min(dev, key=lambda k: dev[k]) if all(finite(v) for v in dev.values())
-                     else "")
-    # Friction raises the collision rate at equal e0 (fact a).
-    res["friction_factor"] = {}
-    for cond in ("a", "b"):
-        fr, fl = res["runs"].get(f"{cond}:frictional"), res["runs"].get(f"{cond}:frictionless")
-        if fr and fl and fl["events"] > 0:
-            res["friction_factor"][cond] = {
-                "frictional": fr["events"], "frictionless": fl["events"],
-                "factor": fr["events"] / fl["events"],
-                "factor_err": fr["events"] / fl["events"] * math.hypot(
-                    fr["events_err"] / fr["events"], fl["events_err"] / fl["events"])}
-    return res
-
-
-def plot_sec4c(res: dict, path: str) -> bool:
-    rr = res.get("runs", {})
-    if not rr:
-        return False
-    keys = sorted(rr, key=lambda k: (k.split(":")[0], ["frictional", "frictionless",
-                                                         "frictionless-e05"].index(k.split(":")[1])))
-    fig, ax = plt.subplots(figsize=(8.5, 4.2))
-    x = np.arange(len(keys))
-    w = 0.27
-    ax.bar(x - w, [rr[k]["paper_collisions"] or 0 for k in keys], w, color="0.75", label="paper")
-    ax.bar(x, [rr[k]["events"] for k in keys], w, yerr=[rr[k]["events_err"] for k in keys],
-           color="k", label="ours: (pair + plate + wall)/N  (collision events per grain)")
-    ax.bar(x + w, [rr[k]["participations"] for k in keys], w,
-           yerr=[rr[k]["participations_err"] for k in keys], color="C0",
-           label="ours: (2 pair + plate + wall)/N  (collisions a grain takes part in)")
-    ax.set_xticks(x)
-    ax.set_xticklabels([k.replace(":", "\n").replace("-e05", "\ne0=0.5") for k in keys], fontsize=8)
-    ax.set_ylabel("collisions per grain per cycle")
-    ax.set_title("Sec. IV C: (a) Gamma = 3.0, f* = 0.27; (b) Gamma = 3.0, f* = 0.44", fontsize=9)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return True
-
-
-# =============================================================================================
-# Fig. 5
-# =============================================================================================
-FIG5_PHASES = (0.05, 0.15, 0.23, 0.30, 0.40, 0.60, 0.80)
+# --- Fig. 5 (per run) ------------------------------------------------------------------------
 NU_T = 0.02   # T_g is shown (and its maximum taken) only where nu >= NU_T: in the layer, not
               # in the dilute, hot vapour above it
 
 
-def analyse_fig5(runs: Dict[str, RunDir]) -> dict:
-    res = {"runs": {}}
-    for variant, run in runs.items():
-        ts = run.timeseries()
-        hydro = run.hydro()
-        ms = measure_stage(run)
-        name = run.stages()[ms].name
-        idx = stage_rows(ts, ms)
-        if len(idx) == 0:
-            continue
-        key = "plate_collisions_by_phase"
-        if key not in ts or not np.all(np.isfinite(ts[key][idx])):
-            key = "collisions_by_phase"
-        rates = ts[key][idx]
-        mean_rate = rates.mean(axis=0)
-        ft50 = impact_from_rate(mean_rate, 0.5)
-        ft10 = impact_from_rate(mean_rate, 0.1)
-        per = np.array([impact_from_rate(r, 0.5) for r in rates])
-        per = per[np.isfinite(per)]
-        dev = ((per - ft50 + 0.5) % 1.0) - 0.5 if finite(ft50) else per
-        _, sem, sd = mean_sem(dev)
-        n_bins = rates.shape[1]
-        N = float(run.config["system"]["N"])
-        r = {"impact_ft": ft50, "impact_ft10": ft10, "impact_sem": sem, "impact_sd": sd,
-             "bin_width": 1.0 / n_bins, "rate_source": key, "cycles": int(len(idx)),
-             "rate": (mean_rate / N).tolist(),
-             "ft_bins": (((np.arange(n_bins) + 0.5) / n_bins + 0.25) % 1.0).tolist(),
-             "collisions_per_grain": float(np.mean(ts["collisions_per_grain"][idx])),
-             "events_per_grain": float(np.mean((ts["pair_collisions"][idx]
-                                                + ts["plate_collisions"][idx]
-                                                + ts["wall_collisions"][idx]) / N)),
-             "ratio": float(np.mean(ts["rot_trans_ratio"][idx])), "stage": name}
-        h = hydro.get(name)
-        if h is not None and h.nu.size:
-            filled = h.filled_phases()
-            nu = h.nu[filled]
-            r["nu_max"] = float(np.mean(nu.max(axis=1)))
-            # Layer thickness: nu-weighted rms spread of z, averaged over the phases.
-            zz = h.z[None, :]
-            wsum = nu.sum(axis=1)
-            zm = (nu * zz).sum(axis=1) / wsum
-            r["thickness"] = float(np.mean(np.sqrt((nu * (zz - zm[:, None]) ** 2).sum(axis=1) / wsum)))
-            r["T_max"] = float(np.max(np.where(h.nu >= NU_T, h.T, 0.0)) * 50)
-            r["samples"] = int(h.samples)
-        res["runs"][variant] = r
-    return res
+def digest_fig5(run: RunDir, variant: str, mode: str) -> Tuple[Optional[dict], Dict[str, np.ndarray]]:
+    """The impact phase, the collision rates and the hydrodynamic profiles of the measure stage
+    (None before it has a cycle)."""
+    ts = run.timeseries()
+    ms = measure_stage(run)
+    stage = run.stages()[ms]
+    idx = stage_rows(ts, ms)
+    if len(idx) == 0:
+        return None, {}
+    key = "plate_collisions_by_phase"
+    if key not in ts or not np.all(np.isfinite(ts[key][idx])):
+        key = "collisions_by_phase"
+    rates = ts[key][idx]
+    mean_rate = rates.mean(axis=0)
+    ft50 = impact_from_rate(mean_rate, 0.5)
+    ft10 = impact_from_rate(mean_rate, 0.1)
+    per = np.array([impact_from_rate(r, 0.5) for r in rates])
+    per = per[np.isfinite(per)]
+    dev = ((per - ft50 + 0.5) % 1.0) - 0.5 if finite(ft50) else per
+    _, sem, sd = mean_sem(dev)
+    n_bins = rates.shape[1]
+    N = float(run.config["system"]["N"])
+    r = {"impact_ft": ft50, "impact_ft10": ft10, "impact_sem": sem, "impact_sd": sd,
+         "bin_width": 1.0 / n_bins, "rate_source": key, "cycles": int(len(idx)),
+         "rate": (mean_rate / N).tolist(),
+         "ft_bins": (((np.arange(n_bins) + 0.5) / n_bins + 0.25) % 1.0).tolist(),
+         "collisions_per_grain": float(np.mean(ts["collisions_per_grain"][idx])),
+         "events_per_grain": float(np.mean((ts["pair_collisions"][idx]
+                                            + ts["plate_collisions"][idx]
+                                            + ts["wall_collisions"][idx]) / N)),
+         "ratio": float(np.mean(ts["rot_trans_ratio"][idx])), "stage": stage.name, "A": stage.A}
+    arrays = {}
+    h = run.hydro().get(stage.name)
+    if h is not None and h.nu.size:
+        filled = h.filled_phases()
+        nu = h.nu[filled]
+        r["nu_max"] = float(np.mean(nu.max(axis=1)))
+        # Layer thickness: nu-weighted rms spread of z, averaged over the phases.
+        zz = h.z[None, :]
+        wsum = nu.sum(axis=1)
+        zm = (nu * zz).sum(axis=1) / wsum
+        r["thickness"] = float(np.mean(np.sqrt((nu * (zz - zm[:, None]) ** 2).sum(axis=1) / wsum)))
+        r["T_max"] = float(np.max(np.where(h.nu >= NU_T, h.T, 0.0)) * 50)
+        r["samples"] = int(h.samples)
+        # z and ft exact (float64, a few hundred values): the figure's phases lie halfway
+        # between bins, and float32 would change which of two equally near bins it shows; nu
+        # float32, not float16: the figure masks T where nu < NU_T.
+        arrays = {"hydro/z": h.z, "hydro/ft": h.ft, "hydro/nu": as_f32(h.nu), "hydro/T": as_f32(h.T)}
+    return r, arrays
 
 
-def plot_fig5(runs: Dict[str, RunDir], res: dict, path: str, path_rate: str) -> List[str]:
-    written = []
-    order = [v for v in ("frictionless", "frictional") if v in res.get("runs", {})]
-    if not order:
-        return written
-    ncol = len(FIG5_PHASES)
-    fig, axes = plt.subplots(len(order), ncol, figsize=(2.2 * ncol + 0.8, 2.7 * len(order) + 0.6),
-                             squeeze=False, sharex=True)
-    for row, variant in enumerate(order):
-        run = runs[variant]
-        r = res["runs"][variant]
-        h = run.hydro().get(r["stage"])
-        if h is None:
-            continue
-        stage = run.stages()[measure_stage(run)]
-        occ = np.flatnonzero(h.nu.max(axis=0) > 1e-3)
-        zmax = float(h.z[occ[-1]] + 2) if len(occ) else float(h.z[-1])
-        for col, ftw in enumerate(FIG5_PHASES):
-            ax = axes[row, col]
-            p = int(np.argmin(np.abs(((h.ft - ftw + 0.5) % 1) - 0.5)))
-            ax.axvspan(0, stage.A * (1 - math.cos(2 * math.pi * h.ft[p])), color="0.88", lw=0)
-            ax.plot(h.z, h.nu[p], "-", color="k", lw=1.1)
-            ax.set_ylim(0, 0.75)
-            ax.set_xlim(0, zmax)
-            t = ax.twinx()
-            t.plot(h.z, np.where(h.nu[p] >= NU_T, 50 * h.T[p], np.nan), "--", color="C3", lw=1)
-            t.set_ylim(0, max(1.0, r.get("T_max", 1.0)) * 1.05)
-            t.tick_params(labelsize=6, colors="C3")
-            ax.tick_params(labelsize=7)
-            ax.set_title(f"({'a' if variant == 'frictionless' else 'b'}) ft = {h.ft[p]:.2f}",
-                         fontsize=8)
-            if col == 0:
-                ax.set_ylabel(rf"{variant}: $\nu$", fontsize=8)
-            if row == len(order) - 1:
-                ax.set_xlabel(r"$z/\sigma$", fontsize=8)
-    fig.suptitle(r"Fig. 5: volume fraction $\nu$ (solid) and $T_g$ in units of $g\sigma/50$ "
-                 r"(dashed, red axis, where $\nu \geq$ " + f"{NU_T:g}) vs height above the plate's "
-                 "lowest point; grey: below the plate", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    written.append(path)
-    fig, ax = plt.subplots(figsize=(6.5, 3.8))
-    for variant, color in (("frictionless", "C0"), ("frictional", "k")):
-        r = res["runs"].get(variant)
-        if not r:
-            continue
-        ft = np.array(r["ft_bins"])
-        o = np.argsort(ft)
-        ax.plot(ft[o], np.array(r["rate"])[o], "o-", ms=3, color=color, lw=1, label=variant)
-        if finite(r["impact_ft"]):
-            ax.axvline(r["impact_ft"], color=color, ls="--", lw=0.8)
-    ax.set_xlabel(r"$ft$ ($ft = 0$: plate at its lowest point)")
-    ax.set_ylabel("plate collisions per grain per bin")
-    ax.set_title("impact: where the plate collision rate rises after the flight (dashed: "
-                 "half-maximum crossing)", fontsize=8.5)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path_rate, dpi=DPI)
-    plt.close(fig)
-    written.append(path_rate)
-    return written
-
-
-# =============================================================================================
-# Figs. 3 and 4 (full mode)
-# =============================================================================================
+# --- Figs. 3 and 4 (per run) -----------------------------------------------------------------
 def pattern_summary(run: RunDir, stage: Optional[int] = None) -> dict:
     st = run.strobe()
     if st is None or len(st) == 0:
@@ -1036,29 +1102,387 @@ def stripe_oscillation(run: RunDir, stage: int) -> dict:
             "wavelength": 2 * math.pi / k, "frames": int(len(x))}
 
 
-def snapshot_grid(rows: List[Tuple[str, RunDir, List[Tuple[str, int]]]], path: str, title: str) -> bool:
-    """rows: (label, run, [(panel title, frame index), ...])."""
-    rows = [r for r in rows if r[2]]
+# The strobed frames that Figs. 3 and 4 show, the only column densities a digest keeps:
+# (role, variant) -> (stage: 0 the first, -1 the last; cycles after the stage's start, a
+# negative one counted back from its end).
+SNAPSHOTS = {("fig3", "squares"): (0, (20, 50, -2)),
+             **{("fig3", v): (-1, (0, 10, 20, 40, -2)) for v in "abc"},
+             **{("fig4", v): (-1, (0, 20, 60, 100, 160, 198)) for v in "abc"}}
+
+
+def snapshot_arrays(run: RunDir, spec: Optional[Tuple[int, Sequence[int]]]) -> Dict[str, np.ndarray]:
+    """The frames of `spec` (SNAPSHOTS): at every time the nearest strobed frame within 2
+    cycles, each once; their column density, time since the stage began, cycle, pattern label
+    and psi4."""
+    st = run.strobe() if spec else None
+    if st is None or st.column_density is None:
+        return {}
+    stage = run.stages()[spec[0]]
+    idx = st.of_stage(stage.index)
+    if len(idx) == 0:
+        return {}
+    cyc = st["cycle"][idx] - stage.first_cycle
+    picked: List[int] = []
+    for t in spec[1]:
+        t = t if t >= 0 else stage.cycles + t
+        j = int(np.argmin(np.abs(cyc - t)))
+        if abs(cyc[j] - t) <= 2 and (not picked or picked[-1] != idx[j]):
+            picked.append(int(idx[j]))
+    if not picked:
+        return {}
+    k = np.array(picked)
+    return {"snapshots/column_density": for_display(st.column_density[k]),
+            "snapshots/t": (st["cycle"][k] - stage.first_cycle).astype(np.int32),
+            "snapshots/cycle": st["cycle"][k].astype(np.int32),
+            "snapshots/pattern": st["pattern"][k].astype(np.int8),
+            "snapshots/psi4": as_f32(st["psi4"][k])}
+
+
+def digest_fig3(run: RunDir, variant: str, mode: str) -> Tuple[dict, Dict[str, np.ndarray]]:
+    """The pattern labels of the last stage (after t = 0), and the frames Fig. 3 shows."""
+    res = pattern_summary(run, run.stages()[-1].index)
+    return res, snapshot_arrays(run, SNAPSHOTS.get(("fig3", variant)))
+
+
+def digest_fig4(run: RunDir, variant: str, mode: str) -> Tuple[dict, Dict[str, np.ndarray]]:
+    """As Fig. 3, and the flat layer before the switch; (b): the stripes' oscillation."""
+    s = run.stages()[-1].index
+    res = pattern_summary(run, s)
+    if res:  # (empty: no strobed frame after the switch yet, a run just started)
+        res["before"] = pattern_summary(run, run.stages()[0].index)
+        if variant == "b":
+            res["oscillation"] = stripe_oscillation(run, s)
+    return res, snapshot_arrays(run, SNAPSHOTS.get(("fig4", variant)))
+
+
+# --- the digest ------------------------------------------------------------------------------
+# role -> fn(run, variant, mode) -> (the run's analysis for digest.json, arrays for digest.h5)
+DIGESTERS = {"fig1": digest_fig1, "fig2": digest_fig2, "sec4c": digest_sec4c,
+             "fig5": digest_fig5, "fig3": digest_fig3, "fig4": digest_fig4}
+
+
+def make_digest(r: Run, d: str, mode: str) -> Tuple[dict, Dict[str, np.ndarray]]:
+    """Run r's directory d -> digest.json's content and digest.h5's arrays. A running run is
+    read from its checkpointed results (RunDir: results.h5.ckpt). "analysis" is None while the
+    run has no time series; "analysis_error" says why an analysis failed."""
+    run = RunDir(d)
+    status, meta = run.status, run.metadata
+    system = run.config["system"]
+    ts = run.timeseries()
+    stages = run.stages()
+    collisions = (float(np.sum(ts["pair_collisions"]) + np.sum(ts["plate_collisions"])
+                        + np.sum(ts["wall_collisions"])) if "pair_collisions" in ts else None)
+    doc = {"name": r.name, "role": r.role, "variant": r.variant,
+           "definition": recorded_definition(meta),
+           "state": status.get("state", "stopped"), "error": "",
+           "cycles_done": int(len(ts.get("cycle", []))),
+           "cycles": int(sum(s.cycles for s in stages)),
+           "N": int(system["N"]), "Lx": float(system["Lx"]), "Ly": float(system["Ly"]),
+           "H": float(run.layer_depth),
+           "stages": [{"index": s.index, "name": s.name, "Gamma": s.Gamma, "fstar": s.fstar,
+                       "A": s.A, "f": s.f, "cycles": s.cycles, "first_cycle": s.first_cycle}
+                      for s in stages],
+           # The run's own computing time, summed over its sessions, as of its last checkpoint.
+           "wall_s": float(status["wall_s"]) if status.get("wall_s") else None,
+           "collisions": collisions,
+           "oscillon_version": meta.get("oscillon_version", "?"),
+           "git_commit": meta.get("git_commit", "?"),
+           "written": datetime.datetime.now().isoformat(timespec="seconds"),
+           "analysis": None}
+    arrays: Dict[str, np.ndarray] = {}
+    if ts:
+        try:
+            doc["analysis"], arrays = DIGESTERS[r.role](run, r.variant, mode)
+        except Exception as exc:  # a damaged results file: the digest still records the state
+            traceback.print_exc()
+            log(f"note   {r.name}: its analysis failed ({exc})")
+            doc["analysis_error"] = str(exc)
+    return doc, arrays
+
+
+# =============================================================================================
+# Report time: digests -> the numbers and the figures of the report
+# =============================================================================================
+# Everything here reads digests only (never a run directory); the numbers that compare
+# runs (the Gamma_c ratio, friction factors, Fig. 3's mu_w threshold, ...) are made here.
+# --- Fig. 1 (report time) --------------------------------------------------------------------
+def amplitude_at_reduced(rows: List[dict], gc: float, eps: float) -> float:
+    up = sorted([r for r in rows if r["dir"] > 0 and r["complete"]], key=lambda r: r["Gamma"])
+    if not finite(gc) or len(up) < 2:
+        return nan()
+    g = np.array([r["Gamma"] for r in up])
+    a = np.array([r["amp"] for r in up])
+    x = gc * (1 + eps)
+    if x < g[0] or x > g[-1]:
+        return nan()
+    return float(np.interp(x, g, a))
+
+
+def report_fig1(digests: Dict[str, dict]) -> dict:
+    """The two branches' onsets (from their digests) compared: the Gamma_c ratio, the amplitude
+    ratio at equal reduced Gamma, the amplitudes at a common Gamma."""
+    branches = {v: dg["analysis"] for v, dg in digests.items()}
+    res = {"n_frames": next(iter(branches.values()))["n_frames"], "branches": branches}
+    fr, fl = res["branches"].get("frictional"), res["branches"].get("frictionless")
+    res["ratio"] = res["ratio_err"] = nan()
+    res["amp_ratio"] = {}
+    if fr and fl and finite(fr["Gamma_c"]) and finite(fl["Gamma_c"]):
+        r = fl["Gamma_c"] / fr["Gamma_c"]
+        res["ratio"] = r
+        res["ratio_err"] = r * math.hypot(fl["Gamma_c_err"] / fl["Gamma_c"],
+                                          fr["Gamma_c_err"] / fr["Gamma_c"])
+        for eps in (0.1, 0.2, 0.3):
+            a_fr = amplitude_at_reduced(fr["rows"], fr["Gamma_c"], eps)
+            a_fl = amplitude_at_reduced(fl["rows"], fl["Gamma_c"], eps)
+            if finite(a_fr) and finite(a_fl) and a_fr > 0:
+                res["amp_ratio"][f"{eps:.1f}"] = {"frictional": a_fr, "frictionless": a_fl,
+                                                  "ratio": a_fl / a_fr}
+    # Amplitudes at a common Gamma (the quick mode's weaker fact).
+    res["common"] = {}
+    if fr and fl:
+        for g in sorted({r["Gamma"] for r in fr["rows"]} & {r["Gamma"] for r in fl["rows"]}):
+            a = [r["amp"] for r in fr["rows"] if r["Gamma"] == g and r["complete"]]
+            b = [r["amp"] for r in fl["rows"] if r["Gamma"] == g and r["complete"]]
+            if a and b:
+                res["common"][f"{g:g}"] = {"frictional": float(np.mean(a)),
+                                           "frictionless": float(np.mean(b))}
+    return res
+
+
+def plot_fig1(res: dict, path: str) -> bool:
+    br = res["branches"]
+    if not br:
+        return False
+    fig, axes = plt.subplots(1, len(br), figsize=(5.2 * len(br), 4.2), squeeze=False)
+    for ax, (variant, b) in zip(axes[0], sorted(br.items())):
+        for d, color, label in ((-1, "0.6", r"decreasing $\Gamma$"), (1, "k", r"increasing $\Gamma$")):
+            rr = sorted([r for r in b["rows"] if r["dir"] == d], key=lambda r: r["Gamma"])
+            if rr:
+                ax.errorbar([r["Gamma"] for r in rr], [r["amp"] for r in rr],
+                            yerr=[r["amp_std"] for r in rr], fmt="o-", color=color, ms=4,
+                            lw=1.2, capsize=3, label=label)
+        if finite(b["threshold"]):
+            ax.axhline(b["threshold"], color="C0", lw=0.8, ls=":",
+                       label=f"threshold 3 a_flat = {b['threshold']:.2f}")
+        if finite(b["Gamma_c"]):
+            ax.axvline(b["Gamma_c"], color="C3", lw=0.8, ls="--",
+                       label=rf"$\Gamma_c$ = {b['Gamma_c']:.2f}")
+        ax.set_xlabel(r"$\Gamma$")
+        ax.set_ylabel(r"amplitude of the most intense mode / $\sigma$")
+        ax.set_ylim(bottom=0)
+        ax.set_title(f"{variant}: mean $\\pm$ std over the last {res['n_frames']} f/2 frames",
+                     fontsize=9)
+        ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
+# --- Fig. 2 (report time) --------------------------------------------------------------------
+def plot_fig2(dg: dict, arrays: Dict[str, np.ndarray], res: dict, path: str) -> bool:
+    """The space-time diagram from the digest's strobe/profile, with the peak positions of the
+    digest's analysis (res)."""
+    if "strobe/profile" not in arrays or len(arrays["strobe/cycle"]) < 2:
+        return False
+    profile = arrays["strobe/profile"].astype(float)
+    stages = dg["stages"]
+    Lx = float(dg["Lx"])
+    t = arrays["strobe/cycle"].astype(int) - stages[1]["first_cycle"]
+    frames = dict(zip(("before", "after"), fig2_frames(arrays["strobe/stage"].astype(int),
+                                                       stages[0]["index"], stages[1]["index"])))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 6), gridspec_kw={"width_ratios": [3, 1.4]},
+                                  sharey=True)
+    dt = float(np.median(np.diff(t)))
+    ax.imshow(profile, cmap="gray", aspect="auto", interpolation="nearest",
+              extent=[0, Lx, t[-1] + dt / 2, t[0] - dt / 2])
+    ax.axhline(0, color="w", ls="--", lw=1.2)
+    ax.set_xlabel(r"$x\ /\ \sigma$")
+    ax.set_ylabel(r"$t\ /\ T$ (friction removed at $t = 0$)")
+    ax.set_title("f/2-strobed y-averaged column density (white = more grains)", fontsize=9)
+    for key, color in (("before", "k"), ("after", "C3")):
+        w = res.get(key) or {}
+        if not w:
+            continue
+        x = np.asarray(w["x"])
+        ax2.plot(x - x.mean(), t[frames[key]], "-", color=color, lw=1,
+                 label=f"{key}: rms step {w['rms_step']:.2f}$\\sigma$/frame")
+    ax2.axhline(0, color="0.5", ls="--", lw=0.8)
+    ax2.set_xlabel(r"peak position $-$ its mean / $\sigma$")
+    ax2.set_title("dominant mode's phase as a position", fontsize=9)
+    ax2.legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
+# --- Sec. IV C (report time) -----------------------------------------------------------------
+# (condition, variant) -> (collisions per grain per cycle, E_rot/E_trans) as printed in Sec. IV C
+SEC4C_PAPER = {("a", "frictional"): (204, 0.029), ("b", "frictional"): (89, 0.044),
+               ("a", "frictionless"): (99, None), ("b", "frictionless"): (44, None),
+               ("a", "frictionless-e05"): (203, None), ("b", "frictionless-e05"): (100, None)}
+
+
+def report_sec4c(digests: Dict[str, dict]) -> dict:
+    """The runs next to the paper's numbers; which count the paper's are (the closer one); the
+    factor by which friction raises the collision rate at equal e0."""
+    res = {"runs": {}}
+    for variant, dg in digests.items():
+        p = SEC4C_PAPER.get(tuple(variant.split(":")), (None, None))
+        res["runs"][variant] = {**dg["analysis"], "paper_collisions": p[0], "paper_ratio": p[1]}
+    # Which definition is closer to the paper's numbers: mean |log(ours / paper)|.
+    dev = {}
+    for key in ("participations", "events"):
+        d = [abs(math.log(r[key] / r["paper_collisions"])) for r in res["runs"].values()
+             if r["paper_collisions"] and finite(r[key]) and r[key] > 0]
+        dev[key] = float(np.mean(d)) if d else nan()
+    res["log_dev"] = dev
+    res["closer"] = (min(dev, key=lambda k: dev[k]) if all(finite(v) for v in dev.values())
+                     else "")
+    # Friction raises the collision rate at equal e0 (fact a).
+    res["friction_factor"] = {}
+    for cond in ("a", "b"):
+        fr, fl = res["runs"].get(f"{cond}:frictional"), res["runs"].get(f"{cond}:frictionless")
+        if fr and fl and fl["events"] > 0:
+            res["friction_factor"][cond] = {
+                "frictional": fr["events"], "frictionless": fl["events"],
+                "factor": fr["events"] / fl["events"],
+                "factor_err": fr["events"] / fl["events"] * math.hypot(
+                    fr["events_err"] / fr["events"], fl["events_err"] / fl["events"])}
+    return res
+
+
+def plot_sec4c(res: dict, path: str) -> bool:
+    rr = res.get("runs", {})
+    if not rr:
+        return False
+    keys = sorted(rr, key=lambda k: (k.split(":")[0], ["frictional", "frictionless",
+                                                         "frictionless-e05"].index(k.split(":")[1])))
+    fig, ax = plt.subplots(figsize=(8.5, 4.2))
+    x = np.arange(len(keys))
+    w = 0.27
+    ax.bar(x - w, [rr[k]["paper_collisions"] or 0 for k in keys], w, color="0.75", label="paper")
+    ax.bar(x, [rr[k]["events"] for k in keys], w, yerr=[rr[k]["events_err"] for k in keys],
+           color="k", label="ours: (pair + plate + wall)/N  (collision events per grain)")
+    ax.bar(x + w, [rr[k]["participations"] for k in keys], w,
+           yerr=[rr[k]["participations_err"] for k in keys], color="C0",
+           label="ours: (2 pair + plate + wall)/N  (collisions a grain takes part in)")
+    ax.set_xticks(x)
+    ax.set_xticklabels([k.replace(":", "\n").replace("-e05", "\ne0=0.5") for k in keys], fontsize=8)
+    ax.set_ylabel("collisions per grain per cycle")
+    ax.set_title("Sec. IV C: (a) Gamma = 3.0, f* = 0.27; (b) Gamma = 3.0, f* = 0.44", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
+# --- Fig. 5 (report time) --------------------------------------------------------------------
+FIG5_PHASES = (0.05, 0.15, 0.23, 0.30, 0.40, 0.60, 0.80)
+
+
+def report_fig5(digests: Dict[str, dict]) -> dict:
+    return {"runs": {v: dg["analysis"] for v, dg in digests.items()}}
+
+
+def plot_fig5(hydro: Dict[str, Dict[str, np.ndarray]], res: dict, path: str,
+              path_rate: str) -> List[str]:
+    """hydro: variant -> the arrays of its digest.h5 (hydro/z, ft, nu, T)."""
+    written = []
+    order = [v for v in ("frictionless", "frictional") if v in res.get("runs", {})]
+    if not order:
+        return written
+    ncol = len(FIG5_PHASES)
+    fig, axes = plt.subplots(len(order), ncol, figsize=(2.2 * ncol + 0.8, 2.7 * len(order) + 0.6),
+                             squeeze=False, sharex=True)
+    for row, variant in enumerate(order):
+        r = res["runs"][variant]
+        h = hydro.get(variant, {})
+        if "hydro/nu" not in h:
+            continue
+        z, ft, nu, T = (h[f"hydro/{k}"].astype(float) for k in ("z", "ft", "nu", "T"))
+        occ = np.flatnonzero(nu.max(axis=0) > 1e-3)
+        zmax = float(z[occ[-1]] + 2) if len(occ) else float(z[-1])
+        for col, ftw in enumerate(FIG5_PHASES):
+            ax = axes[row, col]
+            p = int(np.argmin(np.abs(((ft - ftw + 0.5) % 1) - 0.5)))
+            ax.axvspan(0, r["A"] * (1 - math.cos(2 * math.pi * ft[p])), color="0.88", lw=0)
+            ax.plot(z, nu[p], "-", color="k", lw=1.1)
+            ax.set_ylim(0, 0.75)
+            ax.set_xlim(0, zmax)
+            t = ax.twinx()
+            t.plot(z, np.where(nu[p] >= NU_T, 50 * T[p], np.nan), "--", color="C3", lw=1)
+            t.set_ylim(0, max(1.0, r.get("T_max", 1.0)) * 1.05)
+            t.tick_params(labelsize=6, colors="C3")
+            ax.tick_params(labelsize=7)
+            ax.set_title(f"({'a' if variant == 'frictionless' else 'b'}) ft = {ft[p]:.2f}",
+                         fontsize=8)
+            if col == 0:
+                ax.set_ylabel(rf"{variant}: $\nu$", fontsize=8)
+            if row == len(order) - 1:
+                ax.set_xlabel(r"$z/\sigma$", fontsize=8)
+    fig.suptitle(r"Fig. 5: volume fraction $\nu$ (solid) and $T_g$ in units of $g\sigma/50$ "
+                 r"(dashed, red axis, where $\nu \geq$ " + f"{NU_T:g}) vs height above the plate's "
+                 "lowest point; grey: below the plate", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    written.append(path)
+    fig, ax = plt.subplots(figsize=(6.5, 3.8))
+    for variant, color in (("frictionless", "C0"), ("frictional", "k")):
+        r = res["runs"].get(variant)
+        if not r:
+            continue
+        ft = np.array(r["ft_bins"])
+        o = np.argsort(ft)
+        ax.plot(ft[o], np.array(r["rate"])[o], "o-", ms=3, color=color, lw=1, label=variant)
+        if finite(r["impact_ft"]):
+            ax.axvline(r["impact_ft"], color=color, ls="--", lw=0.8)
+    ax.set_xlabel(r"$ft$ ($ft = 0$: plate at its lowest point)")
+    ax.set_ylabel("plate collisions per grain per bin")
+    ax.set_title("impact: where the plate collision rate rises after the flight (dashed: "
+                 "half-maximum crossing)", fontsize=8.5)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path_rate, dpi=DPI)
+    plt.close(fig)
+    written.append(path_rate)
+    return written
+
+
+# --- Figs. 3 and 4 (report time) -------------------------------------------------------------
+def report_patterns(digests: Dict[str, dict]) -> dict:
+    """Figs. 3 and 4: every case's pattern summary (the friction threshold and the comparisons
+    are drawn from them in build_report)."""
+    return {v: dg["analysis"] for v, dg in digests.items()}
+
+
+def snapshot_grid(rows: List[Tuple[str, dict, Dict[str, np.ndarray]]], path: str, title: str) -> bool:
+    """rows: (label, digest, the arrays of its digest.h5): one row of panels per run, one panel
+    per frame of its snapshots/*."""
+    rows = [r for r in rows if "snapshots/column_density" in r[2]]
     if not rows:
         return False
-    ncol = max(len(r[2]) for r in rows)
+    ncol = max(len(a["snapshots/t"]) for _, _, a in rows)
     fig, axes = plt.subplots(len(rows), ncol, figsize=(2.3 * ncol, 2.4 * len(rows) + 0.5),
                              squeeze=False)
-    for i, (label, run, panels) in enumerate(rows):
-        st = run.strobe()
-        Lx, Ly = float(run.config["system"]["Lx"]), float(run.config["system"]["Ly"])
+    for i, (label, dg, a) in enumerate(rows):
+        Lx, Ly = float(dg["Lx"]), float(dg["Ly"])
+        n = len(a["snapshots/t"])
         for j in range(ncol):
             ax = axes[i, j]
             ax.set_xticks([])
             ax.set_yticks([])
-            if j >= len(panels):
+            if j >= n:
                 ax.set_visible(False)
                 continue
-            ptitle, f = panels[j]
-            ax.imshow(st.column_density[f], cmap="gray", origin="lower", extent=[0, Lx, 0, Ly],
-                      interpolation="nearest")
-            lab = PATTERN_LABELS.get(int(st["pattern"][f]), "?")
-            ax.set_title(f"{ptitle}\n[{lab}, psi4 {st['psi4'][f]:.2f}]", fontsize=7)
+            ax.imshow(a["snapshots/column_density"][j].astype(float), cmap="gray", origin="lower",
+                      extent=[0, Lx, 0, Ly], interpolation="nearest")
+            lab = PATTERN_LABELS.get(int(a["snapshots/pattern"][j]), "?")
+            ax.set_title(f"t = {int(a['snapshots/t'][j])}T\n[{lab}, psi4 "
+                         f"{float(a['snapshots/psi4'][j]):.2f}]", fontsize=7)
             if j == 0:
                 ax.set_ylabel(label, fontsize=8)
     fig.suptitle(title, fontsize=9)
@@ -1068,40 +1492,98 @@ def snapshot_grid(rows: List[Tuple[str, RunDir, List[Tuple[str, int]]]], path: s
     return True
 
 
-def frames_at(run: RunDir, stage: int, times: Sequence[int], t0: int) -> List[Tuple[str, int]]:
-    st = run.strobe()
-    if st is None or st.column_density is None:
-        return []
-    idx = st.of_stage(stage)
-    if len(idx) == 0:
-        return []
-    out = []
-    cyc = st["cycle"][idx] - t0
-    for t in times:
-        j = int(np.argmin(np.abs(cyc - t)))
-        if abs(cyc[j] - t) <= 2 and (not out or out[-1][1] != idx[j]):
-            out.append((f"t = {int(cyc[j])}T", int(idx[j])))
+# --- all of it -------------------------------------------------------------------------------
+def load_digests(runs: List[Run], results: str) -> Dict[str, dict]:
+    """The digests of the runs that have one, their analyses with NaN where JSON has null."""
+    out = {}
+    for r in runs:
+        dg = read_digest(results, r.name)
+        if dg is None:
+            continue
+        if dg.get("analysis") is not None:
+            dg["analysis"] = nan_for_null(dg["analysis"])
+        out[r.name] = dg
     return out
 
 
-def analyse_fig3(runs: Dict[str, RunDir]) -> dict:
-    res = {}
-    for variant, run in runs.items():
-        res[variant] = pattern_summary(run, run.stages()[-1].index)
-    return res
+def run_summary(dg: Optional[dict]) -> dict:
+    """A digest's facts for the Runs table (results["info"])."""
+    if not dg:
+        return {}
+    info = {k: dg.get(k) for k in ("N", "Lx", "Ly", "H", "cycles", "cycles_done", "wall_s")}
+    info["collisions"] = dg["collisions"] if finite(dg.get("collisions")) else nan()
+    info["version"] = f"{dg.get('oscillon_version', '?')} ({dg.get('git_commit', '?')})"
+    return info
 
 
-def analyse_fig4(runs: Dict[str, RunDir]) -> dict:
-    res = {}
-    for variant, run in runs.items():
-        s = run.stages()[-1].index
-        res[variant] = pattern_summary(run, s)
-        if not res[variant]:  # no strobed frame after the switch yet (a run just started)
+def analyse(runs: List[Run], digests: Dict[str, dict], results_dir: str,
+            fig_dir: str) -> Tuple[dict, Dict[str, str]]:
+    """The report's numbers and figures, from the digests alone."""
+    results = {"info": {r.name: run_summary(digests.get(r.name)) for r in runs}}
+    by_role: Dict[str, Dict[str, dict]] = {}
+    for r in runs:
+        dg = digests.get(r.name)
+        if dg and dg.get("analysis_error"):
+            results.setdefault("analysis_errors", {})[r.name] = dg["analysis_error"]
+        if dg and dg.get("analysis") is not None:
+            by_role.setdefault(r.role, {})[r.variant or r.name] = dg
+    arrays = lambda dg: read_digest_arrays(results_dir, dg["name"])  # noqa: E731
+    os.makedirs(fig_dir, exist_ok=True)
+    figs: Dict[str, str] = {}
+
+    def do_fig1(dg):
+        results["fig1"] = report_fig1(dg)
+        p = os.path.join(fig_dir, "fig1_amplitude_vs_gamma.png")
+        if plot_fig1(results["fig1"], p):
+            figs["fig1"] = p
+
+    def do_fig2(dg):
+        results["fig2"] = dg["fig2"]["analysis"]
+        p = os.path.join(fig_dir, "fig2_spacetime.png")
+        if results["fig2"] and plot_fig2(dg["fig2"], arrays(dg["fig2"]), results["fig2"], p):
+            figs["fig2"] = p
+
+    def do_sec4c(dg):
+        results["sec4c"] = report_sec4c(dg)
+        p = os.path.join(fig_dir, "sec4c_collisions.png")
+        if plot_sec4c(results["sec4c"], p):
+            figs["sec4c"] = p
+
+    def do_fig5(dg):
+        results["fig5"] = report_fig5(dg)
+        w = plot_fig5({v: arrays(d) for v, d in dg.items()}, results["fig5"],
+                      os.path.join(fig_dir, "fig5_hydro.png"),
+                      os.path.join(fig_dir, "fig5_impact_rate.png"))
+        for p in w:
+            figs["fig5" if p.endswith("hydro.png") else "fig5_rate"] = p
+
+    def do_fig3(dg):
+        results["fig3"] = report_patterns(dg)
+        rows = [(label, dg[v], arrays(dg[v])) for v, label in
+                (("squares", "t < 0: squares"), ("a", "(a)"), ("b", "(b)"), ("c", "(c)")) if v in dg]
+        p = os.path.join(fig_dir, "fig3_column_density.png")
+        if snapshot_grid(rows, p, "Fig. 3: column density (white = more grains); t = 0: (b) mu_w = 0, "
+                         "(c) mu_w = 0 and e0_w = 0.5, (a) unchanged"):
+            figs["fig3"] = p
+
+    def do_fig4(dg):
+        results["fig4"] = report_patterns(dg)
+        rows = [(f"({v})", dg[v], arrays(dg[v])) for v in "abc" if v in dg]
+        p = os.path.join(fig_dir, "fig4_column_density.png")
+        if snapshot_grid(rows, p, "Fig. 4: frictionless grains, column density after the switch at t = 0"):
+            figs["fig4"] = p
+
+    for name, fn in (("fig1", do_fig1), ("fig2", do_fig2), ("sec4c", do_sec4c), ("fig5", do_fig5),
+                     ("fig3", do_fig3), ("fig4", do_fig4)):
+        if name not in by_role:
             continue
-        res[variant]["before"] = pattern_summary(run, run.stages()[0].index)
-        if variant == "b":
-            res[variant]["oscillation"] = stripe_oscillation(run, s)
-    return res
+        try:
+            fn(by_role[name])
+        except Exception as exc:  # one analysis failing must not lose the report
+            traceback.print_exc()
+            log(f"note   analysis of {name} failed: {exc}")
+            results.setdefault("analysis_errors", {})[name] = str(exc)
+    return results, figs
 
 
 # =============================================================================================
@@ -1199,7 +1681,7 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
               "run files keep the paper's 10σ). Seen while sizing this mode (frictional 60σ box "
               "at Γ = 2.1, frictionless at Γ = 1.5 with 2 of 3 seeds). `make paper` keeps the "
               "paper's ranges and box and reports such a failure if it happens.", "")
-    states = {r.name: pipe.outcome.get(r.name, run_state(pipe.dir(r))) for r in runs}
+    states = {r.name: pipe.outcome.get(r.name, "not started") for r in runs}
     bad = [n for n, s in states.items() if s != "finished"]
     if bad:
         R.add("**Not every run finished**: " + ", ".join(f"`{n}` ({states[n]}"
@@ -1516,12 +1998,10 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
     tot_wall = 0.0
     for r in runs:
         info = results["info"].get(r.name) or {}
-        # The run's own computing time (status.json: summed over its sessions, as of its last
-        # checkpoint, like the collisions); the pipeline's process timings when there is none
-        # (those also count attempts whose directory was later removed and redone).
-        st_wall = read_json(os.path.join(pipe.dir(r), "status.json")).get("wall_s")
-        tim = pipe.timings.get(r.name, {}).get("sessions", [])
-        wall = float(st_wall) if st_wall else (sum(s["wall_s"] for s in tim) if tim else nan())
+        # The digest's wall time: the run's own computing time (status.json: summed over its
+        # sessions, as of its last checkpoint, like the collisions), or the pipeline's process
+        # timings when there is none (those also count attempts later removed and redone).
+        wall = float(info["wall_s"]) if finite(info.get("wall_s")) else nan()
         tot_wall += wall if finite(wall) else 0
         coll = info.get("collisions", nan())
         rate = coll / wall if finite(coll) and finite(wall) and wall > 0 else nan()
@@ -1577,7 +2057,7 @@ def quick_facts(results: dict, runs: List[Run], pipe: Pipeline, files: List[str]
                           "(increasing branches, rule of the Fig. 1 section)",
                   "detail": f"Gamma_c = {fnum(gfl)} (frictionless) vs {fnum(gfr)} (frictional)"
                             + (f"; {fr['bound']}" if fr.get("bound") else "")})
-    states = {r.name: pipe.outcome.get(r.name, run_state(pipe.dir(r))) for r in runs}
+    states = {r.name: pipe.outcome.get(r.name, "not started") for r in runs}
     missing = [f for f in files if not (os.path.isfile(f) and os.path.getsize(f) > 0)]
     notdone = [n for n, s in states.items() if s != "finished"]
     facts.append({"id": "c", "ok": not notdone and not missing,
@@ -1592,111 +2072,28 @@ def quick_facts(results: dict, runs: List[Run], pipe: Pipeline, files: List[str]
 # =============================================================================================
 # Main
 # =============================================================================================
-def analyse(runs: List[Run], pipe: Pipeline, mode: str, fig_dir: str) -> Tuple[dict, Dict[str, str]]:
-    results = {"info": {}}
-    dirs: Dict[str, Dict[str, RunDir]] = {}
-    for r in runs:
-        d = pipe.dir(r)
-        if run_state(d) == "absent" or not os.path.exists(os.path.join(d, "config.json")):
-            results["info"][r.name] = {}
-            continue
-        try:
-            rd = RunDir(d)
-            ts = rd.timeseries()
-            results["info"][r.name] = run_info(rd, ts)
-            if ts:
-                dirs.setdefault(r.role, {})[r.variant or r.name] = rd
-        except Exception as exc:  # a damaged or locked results file: report, go on
-            log(f"note   {r.name}: cannot read its results ({exc})")
-            results["info"][r.name] = {}
-    os.makedirs(fig_dir, exist_ok=True)
-    figs: Dict[str, str] = {}
-
-    def step(name, fn):
-        try:
-            fn()
-        except Exception as exc:  # one analysis failing must not lose the report
-            import traceback
-            traceback.print_exc()
-            log(f"note   analysis of {name} failed: {exc}")
-            results.setdefault("analysis_errors", {})[name] = str(exc)
-
-    def do_fig1():
-        results["fig1"] = analyse_fig1(dirs["fig1"], mode)
-        p = os.path.join(fig_dir, "fig1_amplitude_vs_gamma.png")
-        if plot_fig1(results["fig1"], p):
-            figs["fig1"] = p
-
-    def do_fig2():
-        run = dirs["fig2"]["fig2"]
-        results["fig2"] = analyse_fig2(run)
-        p = os.path.join(fig_dir, "fig2_spacetime.png")
-        if results["fig2"] and plot_fig2(run, results["fig2"], p):
-            figs["fig2"] = p
-
-    def do_sec4c():
-        results["sec4c"] = analyse_sec4c(dirs["sec4c"])
-        p = os.path.join(fig_dir, "sec4c_collisions.png")
-        if plot_sec4c(results["sec4c"], p):
-            figs["sec4c"] = p
-
-    def do_fig5():
-        results["fig5"] = analyse_fig5(dirs["fig5"])
-        w = plot_fig5(dirs["fig5"], results["fig5"], os.path.join(fig_dir, "fig5_hydro.png"),
-                      os.path.join(fig_dir, "fig5_impact_rate.png"))
-        for p in w:
-            figs["fig5" if p.endswith("hydro.png") else "fig5_rate"] = p
-
-    def do_fig3():
-        rr = dirs["fig3"]
-        results["fig3"] = analyse_fig3(rr)
-        rows = []
-        sq = rr.get("squares")
-        if sq is not None:
-            s0 = sq.stages()[0]
-            rows.append(("t < 0: squares", sq, frames_at(sq, s0.index, (20, 50, s0.cycles - 2), 0)))
-        for v in ("a", "b", "c"):
-            if v in rr:
-                s = rr[v].stages()[-1]
-                rows.append((f"({v})", rr[v], frames_at(rr[v], s.index, (0, 10, 20, 40, s.cycles - 2),
-                                                        s.first_cycle)))
-        p = os.path.join(fig_dir, "fig3_column_density.png")
-        if snapshot_grid(rows, p, "Fig. 3: column density (white = more grains); t = 0: (b) mu_w = 0, "
-                         "(c) mu_w = 0 and e0_w = 0.5, (a) unchanged"):
-            figs["fig3"] = p
-
-    def do_fig4():
-        rr = dirs["fig4"]
-        results["fig4"] = analyse_fig4(rr)
-        rows = []
-        for v in ("a", "b", "c"):
-            if v in rr:
-                s = rr[v].stages()[-1]
-                rows.append((f"({v})", rr[v], frames_at(rr[v], s.index, (0, 20, 60, 100, 160, 198),
-                                                        s.first_cycle)))
-        p = os.path.join(fig_dir, "fig4_column_density.png")
-        if snapshot_grid(rows, p, "Fig. 4: frictionless grains, column density after the switch at t = 0"):
-            figs["fig4"] = p
-
-    for name, fn in (("fig1", do_fig1), ("fig2", do_fig2), ("sec4c", do_sec4c), ("fig5", do_fig5),
-                     ("fig3", do_fig3), ("fig4", do_fig4)):
-        if name in dirs:
-            step(name, fn)
-    return results, figs
+def run_names(text: Optional[str], runs: List[Run], option: str, ap: argparse.ArgumentParser) -> List[str]:
+    """NAME,... of --only / --redo, every name checked against the mode's runs."""
+    if text is None:
+        return []
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    known = {r.name for r in runs}
+    for n in names:
+        if n not in known:
+            ap.error(f"{option}: no run named {n!r} (runs: {', '.join(r.name for r in runs)})")
+    return names
 
 
-def jsonable(o):
-    if isinstance(o, dict):
-        return {str(k): jsonable(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [jsonable(v) for v in o]
-    if isinstance(o, (np.floating, float)):
-        return float(o) if math.isfinite(float(o)) else None
-    if isinstance(o, (np.integer,)):
-        return int(o)
-    if isinstance(o, np.bool_):
-        return bool(o)
-    return o
+def redo(pipe: Pipeline, names: Sequence[str]) -> None:
+    """--redo: the runs' directories, digests and stored or unpacked final states go."""
+    for name in names:
+        for path in (os.path.join(pipe.out, name), os.path.join(pipe.results, name)):
+            if os.path.isdir(path):
+                shutil.rmtree(path)
+        unpacked = os.path.join(pipe.out, name + FINAL_STATE_SUFFIX)
+        if os.path.exists(unpacked):
+            os.remove(unpacked)
+        log(f"redo   {name}: its run directory and digest are deleted; it runs again")
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -1705,27 +2102,43 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                                  epilog=__doc__.split("\n\n", 2)[2])
     ap.add_argument("mode", choices=sorted(MODES))
     ap.add_argument("-j", "--jobs", type=int, default=2, help="oscillon processes at a time (2)")
-    ap.add_argument("--out", help="output directory: the runs, and then the report, the figures "
-                                  "and summary.json too (default: runs in paper/out/<mode>/, "
-                                  "report and figures in paper/)")
+    ap.add_argument("--out", help="output directory: the runs, and then the report, the figures, "
+                                  "summary.json and results/ too (default: runs in "
+                                  "paper/out/<mode>/, report and figures in paper/)")
+    ap.add_argument("--results", help="the digests and final states (default: paper/results/ in "
+                                      "full mode without --out, else <out>/results/)")
     ap.add_argument("--binary", default=os.path.join(ROOT, "build", "oscillon"),
                     help="the oscillon binary (default build/oscillon)")
     ap.add_argument("--no-run", action="store_true",
-                    help="start no run: only analyse what the run directories hold and write "
-                         "the report (e.g. while `full` is still in progress elsewhere)")
+                    help="start no run: only bring the digests up to date with the run "
+                         "directories present and write the report from the digests (e.g. "
+                         "while `full` is still in progress elsewhere, or on a checkout holding "
+                         "only paper/results/)")
+    ap.add_argument("--only", metavar="NAME,...", help="run only these runs (the report is about "
+                                                       "every run)")
+    ap.add_argument("--redo", metavar="NAME,...", help="delete these runs' directories and "
+                                                       "digests and run them again")
     a = ap.parse_args(argv)
     t_start = time.monotonic()
     mode = a.mode
     runs = MODES[mode]()
+    only = run_names(a.only, runs, "--only", ap) or [r.name for r in runs]
+    redo_names = run_names(a.redo, runs, "--redo", ap)
+    if redo_names and a.no_run:
+        ap.error("--redo runs again: it cannot go with --no-run")
     suffix = "" if mode == "full" else "-quick"
     if a.out:
         out = os.path.abspath(a.out)
         report_path = os.path.join(out, f"REPORT{suffix}.md")
         fig_dir = os.path.join(out, f"figures{suffix}")
+        results_dir = os.path.join(out, "results")
     else:
         out = os.path.join(ROOT, "paper", "out", mode)
         report_path = os.path.join(ROOT, "paper", f"REPORT{suffix}.md")
         fig_dir = os.path.join(ROOT, "paper", f"figures{suffix}")
+        results_dir = os.path.join(ROOT, "paper", "results") if mode == "full" else \
+            os.path.join(out, "results")
+    results_dir = os.path.abspath(a.results) if a.results else results_dir
     binary = os.path.abspath(a.binary)
     if not a.no_run and not os.access(binary, os.X_OK):
         print(f"paper.py: the oscillon binary {binary} is missing (make build)", file=sys.stderr)
@@ -1739,17 +2152,23 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(f"paper.py: another pipeline is working in {out} (use --no-run to only "
                   f"rewrite the report)", file=sys.stderr)
             return 1
-    pipe = Pipeline(mode, runs, out, binary, max(1, a.jobs))
-    log(f"mode {mode}: {len(runs)} runs in {out}, {pipe.jobs} at a time")
+    pipe = Pipeline(mode, runs, out, results_dir, binary, max(1, a.jobs))
+    log(f"mode {mode}: {len(runs)} runs in {out}, digests in {results_dir}, {pipe.jobs} at a time")
+    redo(pipe, redo_names)
+    pipe.refresh_digests()
     rc = 0
     if not a.no_run:
-        rc = pipe.execute()
+        rc = pipe.execute(only)
         if rc == 3:
             log(f"interrupted; run the same command again to continue ({out})")
-    for r in runs:
-        pipe.outcome.setdefault(r.name, run_state(pipe.dir(r)))
-    log("analysing the results")
-    results, figs = analyse(runs, pipe, mode, fig_dir)
+    log("analysing the digests")
+    digests = load_digests(runs, results_dir)
+    for r in runs:  # runs this invocation did not decide on: as their digests say
+        dg = digests.get(r.name) or {}
+        pipe.outcome.setdefault(r.name, dg.get("state", "not started"))
+        if dg.get("error") and dg.get("state") != "finished":
+            pipe.messages.setdefault(r.name, dg["error"])
+    results, figs = analyse(runs, digests, results_dir, fig_dir)
     wall = time.monotonic() - t_start
     if pipe.started:
         pipe.timings.setdefault("_pipeline", []).append(
@@ -1768,9 +2187,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     with open(report_path + ".tmp", "w") as fh:
         fh.write(text)
     os.replace(report_path + ".tmp", report_path)
-    summary = {"mode": mode, "out": out, "report": report_path, "figures": figs,
-               "pipeline_wall_s": wall, "states": pipe.outcome, "messages": pipe.messages,
-               "timings": pipe.timings, "facts": facts, "results": results}
+    summary = {"mode": mode, "out": out, "results_dir": results_dir, "report": report_path,
+               "figures": figs, "pipeline_wall_s": wall, "states": pipe.outcome,
+               "messages": pipe.messages, "timings": pipe.timings, "facts": facts,
+               "results": results}
     write_json_atomic(os.path.join(out, "summary.json"), jsonable(summary))
     log(f"wrote {report_path} and {len(figs)} figures in {fig_dir} ({wall:.0f} s in all)")
     for f in facts:
