@@ -111,6 +111,21 @@ foreach(kind unit physics)
   endforeach()
 endforeach()
 
+# Python unit tests (tests/unit/test_*.py: python/paper.py's helpers, no binary; seconds). They
+# need Debian's python3 (numpy, h5py, matplotlib); exit status 77: those are missing (skipped).
+set(PAPER_PYTHON /usr/bin/python3 CACHE FILEPATH "python3 with numpy, h5py and matplotlib")
+file(GLOB PY_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/test_*.py)
+foreach(t ${PY_UNIT_TESTS})
+  get_filename_component(name ${t} NAME_WE)
+  if(EXISTS ${PAPER_PYTHON})
+    add_test(NAME unit_${name} COMMAND ${PAPER_PYTHON} ${t})
+    set_tests_properties(unit_${name} PROPERTIES LABELS unit TIMEOUT 120 SKIP_RETURN_CODE 77
+                         ENVIRONMENT "MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
+  else()
+    message(STATUS "${PAPER_PYTHON} not found: unit_${name} is not registered")
+  endif()
+endforeach()
+
 # End-to-end tests run the real binary (tests/e2e/*.sh and *.py).
 file(GLOB E2E_TESTS CONFIGURE_DEPENDS tests/e2e/test_*.sh)
 foreach(t ${E2E_TESTS})

@@ -1,0 +1,259 @@
+#!/usr/bin/python3
+"""Unit tests of python/paper.py's persistence across sessions (ctest unit_test_paper_pipeline):
+the final-state store (lzma, sha256), the skip rules (decide) and a pipeline run with a fake
+oscillon that writes finished run directories at once — a few seconds, no real binary.
+
+    /usr/bin/python3 tests/unit/test_paper_pipeline.py    (exit status 77: numpy/h5py missing)
+"""
+import io
+import json
+import os
+import sys
+import tempfile
+import unittest
+from contextlib import redirect_stdout
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.dont_write_bytecode = True
+sys.path.insert(0, os.path.join(ROOT, "python"))
+try:
+    import h5py  # noqa: F401
+    import paper
+except ImportError as exc:  # not Debian's python3: nothing to test with
+    print(f"skipped: {exc}")
+    sys.exit(77)
+
+# A stand-in for `oscillon run FILE -o DIR -q [--force] [--set KEY=VALUE]...`: writes a finished
+# run directory (no results.h5) and, in argv.json, what it was called with.
+FAKE_OSCILLON = r'''#!/usr/bin/python3
+import json, os, sys
+args = sys.argv[1:]
+if args[0] != "run":
+    sys.exit("fake oscillon: only `run`")
+d = args[args.index("-o") + 1]
+sets = [args[i + 1] for i, a in enumerate(args) if a == "--set"]
+os.makedirs(d, exist_ok=True)
+def put(name, data):
+    with open(os.path.join(d, name), "w") as fh:
+        fh.write(data if isinstance(data, str) else json.dumps(data))
+put("config.toml", "# fake\n")
+put("config.json", {"system": {"N": 100, "Lx": 10.0, "Ly": 10.0, "depth": 1.0},
+                    "stage": [{"name": "s", "cycles": 4, "drive": {"Gamma": 3.0, "fstar": 0.3}}]})
+put("metadata.json", {"run_file": args[1], "overrides": sets, "oscillon_version": "fake",
+                      "git_commit": "0000000", "layer_depth": 1.0})
+put("status.json", {"state": "finished", "cycle": 4, "stage": 0, "wall_s": 0.5})
+put("argv.json", args)
+with open(os.path.join(d, "checkpoint.bin"), "wb") as fh:
+    fh.write(("final state of " + os.path.basename(d) + "\n").encode() * 1000)
+'''
+
+FILE = "paper/runs/fig3-continue.toml"
+
+
+def finished_digest(run, **extra):
+    return {"name": run.name, "role": run.role, "variant": run.variant, "state": "finished",
+            "definition": run.definition(), "analysis": None, **extra}
+
+
+class FinalState(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = self.tmp.name
+        self.ck = os.path.join(self.dir, "checkpoint.bin")
+        with open(self.ck, "wb") as fh:
+            fh.write(os.urandom(5000) + bytes(50000))
+        self.xz = os.path.join(self.dir, "results", "dep", paper.FINAL_STATE_XZ)
+        self.rec = paper.store_final_state(self.ck, self.xz)
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def test_record(self):
+        self.assertEqual(self.rec["sha256"], paper.sha256_of(self.ck))
+        self.assertEqual(self.rec["bytes"], 55000)
+        self.assertEqual(self.rec["xz_bytes"], os.path.getsize(self.xz))
+        self.assertLess(self.rec["xz_bytes"], self.rec["bytes"])
+
+    def test_unpack_verifies_and_reuses(self):
+        dest = os.path.join(self.dir, "dep" + paper.FINAL_STATE_SUFFIX)
+        self.assertEqual(paper.unpack_final_state(self.xz, dest, self.rec["sha256"]), dest)
+        with open(dest, "rb") as a, open(self.ck, "rb") as b:
+            self.assertEqual(a.read(), b.read())
+        mtime = os.stat(dest).st_mtime_ns
+        paper.unpack_final_state(self.xz, dest, self.rec["sha256"])  # already there: kept
+        self.assertEqual(os.stat(dest).st_mtime_ns, mtime)
+
+    def test_wrong_content_is_refused(self):
+        dest = os.path.join(self.dir, "dep" + paper.FINAL_STATE_SUFFIX)
+        with self.assertRaisesRegex(ValueError, "sha256"):
+            paper.unpack_final_state(self.xz, dest, "0" * 64)
+        self.assertFalse(os.path.exists(dest))
+        with open(self.xz, "r+b") as fh:  # damage the compressed stream
+            fh.seek(200)
+            fh.write(b"\xff" * 64)
+        with self.assertRaises(ValueError):
+            paper.unpack_final_state(self.xz, dest, self.rec["sha256"])
+        self.assertFalse(os.path.exists(dest))
+
+
+class SkipRules(unittest.TestCase):
+    r = paper.Run("r", FILE, ("plate.mu=0",), "fig3", "b", start_from="sq")
+
+    def test_finished_same_definition(self):
+        self.assertEqual(paper.decide(self.r, finished_digest(self.r), "absent"), ("finished", ""))
+        self.assertEqual(paper.decide(self.r, finished_digest(self.r), "finished"), ("finished", ""))
+
+    def test_finished_other_definition(self):
+        dg = finished_digest(self.r)
+        dg["definition"] = {**dg["definition"], "sets": ["plate.mu=0.1"]}
+        action, note = paper.decide(self.r, dg, "absent")
+        self.assertEqual(action, "finished")
+        self.assertIn("definition changed", note)
+        self.assertIn("--redo r", note)
+
+    def test_partial_digest_without_directory_starts_afresh(self):
+        for state in ("stopped", "running"):
+            dg = {**finished_digest(self.r), "state": state}
+            self.assertEqual(paper.decide(self.r, dg, "absent"), ("run", ""))
+        self.assertEqual(paper.decide(self.r, None, "absent"), ("run", ""))
+        self.assertEqual(paper.decide(self.r, None, "fresh"), ("run-force", ""))
+
+    def test_directory_to_resume(self):
+        dg = {**finished_digest(self.r), "state": "running"}
+        self.assertEqual(paper.decide(self.r, dg, "stopped"), ("resume", ""))
+        self.assertEqual(paper.decide(self.r, dg, "running"), ("resume", ""))
+
+    def test_failed(self):
+        dg = {**finished_digest(self.r), "state": "failed", "error": "pile-up"}
+        self.assertEqual(paper.decide(self.r, dg, "absent"), ("failed", "pile-up"))
+
+    def test_recorded_definition(self):
+        for path in ("/o/sq", "/o/sq/checkpoint.bin", "/o/sq" + paper.FINAL_STATE_SUFFIX):
+            meta = {"run_file": FILE, "overrides": [f"system.initial_state={path}", "plate.mu=0"]}
+            self.assertEqual(paper.recorded_definition(meta), self.r.definition())
+        meta = {"run_file": os.path.join(paper.ROOT, FILE), "overrides": []}
+        self.assertEqual(paper.recorded_definition(meta)["file"], FILE)
+
+
+class PipelineWithFakeBinary(unittest.TestCase):
+    """One invocation on a new machine: results/ from an earlier session, no run directories."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.out = os.path.join(self.tmp.name, "out")
+        self.results = os.path.join(self.out, "results")
+        self.binary = os.path.join(self.tmp.name, "oscillon")
+        with open(self.binary, "w") as fh:
+            fh.write(FAKE_OSCILLON)
+        os.chmod(self.binary, 0o755)
+        R = paper.Run
+        self.runs = [
+            R("sq", FILE, (), "fig3", "squares"),                   # finished earlier: digest + xz
+            R("kid", FILE, ("plate.mu=0",), "fig3", "b", start_from="sq"),
+            R("done", FILE, (), "fig3", "mu0.1"),                   # finished, same definition
+            R("changed", FILE, ("plate.mu=0.2",), "fig3", "mu0.2"),  # finished, other definition
+            R("partial", FILE, (), "fig3", "mu0.3"),                # stopped digest, no directory
+            R("base", FILE, (), "fig3", "walls-squares"),            # never run
+            R("base-kid", FILE, ("plate.mu=0",), "fig3", "walls-b", start_from="base"),
+        ]
+        by = {r.name: r for r in self.runs}
+        ck = os.path.join(self.tmp.name, "sq-checkpoint.bin")
+        with open(ck, "wb") as fh:
+            fh.write(b"the square pattern\n" * 5000)
+        rec = paper.store_final_state(ck, os.path.join(self.results, "sq", paper.FINAL_STATE_XZ))
+        self.sq_sha = rec["sha256"]
+        self.put_digest(finished_digest(by["sq"], final_state=rec))
+        self.put_digest(finished_digest(by["done"]))
+        dg = finished_digest(by["changed"])
+        dg["definition"] = {**dg["definition"], "sets": ["plate.mu=0.25"]}
+        self.put_digest(dg)
+        self.put_digest({**finished_digest(by["partial"]), "state": "stopped"})
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def put_digest(self, doc):
+        paper.write_digest_files(self.results, doc["name"], doc, {})
+
+    def execute(self, runs=None, selected=None):
+        pipe = paper.Pipeline("full", runs or self.runs, self.out, self.results, self.binary, 2)
+        logged = io.StringIO()
+        with redirect_stdout(logged):
+            pipe.refresh_digests()
+            rc = pipe.execute(selected or [r.name for r in pipe.runs])
+        return pipe, rc, logged.getvalue()
+
+    def argv(self, name):
+        with open(os.path.join(self.out, name, "argv.json")) as fh:
+            return json.load(fh)
+
+    def initial_state_of(self, name):
+        sets = [a for a in self.argv(name) if a.startswith("system.initial_state=")]
+        self.assertEqual(len(sets), 1, self.argv(name))
+        return sets[0].split("=", 1)[1]
+
+    def test_new_machine(self):
+        pipe, rc, logged = self.execute()
+        self.assertEqual(rc, 0, logged)
+        started = sorted(n for n in os.listdir(self.out) if os.path.isdir(os.path.join(self.out, n))
+                         and n not in ("results", "logs"))
+        self.assertEqual(started, ["base", "base-kid", "kid", "partial"], logged)
+        self.assertEqual(pipe.started, 4)
+        self.assertIn("note   changed: finished, but its definition changed", logged)
+        # kid: from sq's stored final state, unpacked and checked.
+        path = self.initial_state_of("kid")
+        self.assertEqual(path, os.path.join(self.out, "sq" + paper.FINAL_STATE_SUFFIX))
+        self.assertEqual(paper.sha256_of(path), self.sq_sha)
+        # base-kid: from base's checkpoint, stored at once in results/ as base's final state.
+        self.assertEqual(self.initial_state_of("base-kid"), os.path.join(self.out, "base", "checkpoint.bin"))
+        base = paper.read_digest(self.results, "base")
+        self.assertEqual(base["final_state"]["sha256"],
+                         paper.sha256_of(os.path.join(self.out, "base", "checkpoint.bin")))
+        self.assertTrue(os.path.exists(os.path.join(self.results, "base", paper.FINAL_STATE_XZ)))
+        # Every run's digest says finished, with the definition the runs have now (kid's
+        # initial state by name); the stopped digest was replaced.
+        for r in self.runs:
+            dg = paper.read_digest(self.results, r.name)
+            self.assertEqual(dg["state"], "finished", r.name)
+            if r.name != "changed":
+                self.assertEqual(dg["definition"], r.definition(), r.name)
+        # A second invocation starts nothing.
+        pipe, rc, logged = self.execute()
+        self.assertEqual((rc, pipe.started), (0, 0), logged)
+
+    def test_damaged_final_state_blocks_the_dependent(self):
+        dg = paper.read_digest(self.results, "sq")
+        dg["final_state"]["sha256"] = "f" * 64
+        self.put_digest(dg)
+        runs = self.runs[:2]
+        pipe, rc, logged = self.execute(runs)
+        self.assertEqual(rc, 1)
+        self.assertEqual(pipe.outcome["kid"], "blocked")
+        self.assertIn("sha256", pipe.messages["kid"])
+        self.assertEqual(pipe.started, 0)
+
+    def test_only_and_digest_refresh(self):
+        pipe, rc, logged = self.execute(selected=["partial"])
+        self.assertEqual((rc, pipe.started), (0, 1), logged)
+        self.assertFalse(os.path.exists(os.path.join(self.out, "base")))
+        # A run directory without a digest (or with an older one) gets one at start.
+        os.remove(os.path.join(self.results, "partial", paper.DIGEST_JSON))
+        pipe, rc, logged = self.execute(selected=["partial"])
+        self.assertEqual(pipe.started, 0, logged)
+        self.assertIn("digest partial: from its run directory (finished)", logged)
+        self.assertEqual(paper.read_digest(self.results, "partial")["state"], "finished")
+
+    def test_unknown_name_is_refused(self):
+        err = io.StringIO()
+        with self.assertRaises(SystemExit) as cm, redirect_stdout(io.StringIO()):
+            sys.stderr, saved = err, sys.stderr
+            try:
+                paper.main(["quick", "--no-run", "--out", self.out, "--only", "fig2,nope"])
+            finally:
+                sys.stderr = saved
+        self.assertEqual(cm.exception.code, 2)
+        self.assertIn("no run named 'nope'", err.getvalue())
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
