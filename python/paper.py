@@ -2122,8 +2122,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     t_start = time.monotonic()
     mode = a.mode
     runs = MODES[mode]()
-    only = run_names(a.only, runs, "--only", ap) or [r.name for r in runs]
     redo_names = run_names(a.redo, runs, "--redo", ap)
+    only = run_names(a.only, runs, "--only", ap)
+    only = only + [n for n in redo_names if n not in only] if only else [r.name for r in runs]
     if redo_names and a.no_run:
         ap.error("--redo runs again: it cannot go with --no-run")
     suffix = "" if mode == "full" else "-quick"
