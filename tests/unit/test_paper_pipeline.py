@@ -26,7 +26,7 @@ except ImportError as exc:  # not Debian's python3: nothing to test with
 # A stand-in for `oscillon run FILE -o DIR -q [--force] [--set KEY=VALUE]...`: writes a finished
 # run directory (no results.h5) and, in argv.json, what it was called with.
 FAKE_OSCILLON = r'''#!/usr/bin/python3
-import json, os, sys
+import json, os, sys, time
 args = sys.argv[1:]
 if args[0] != "run":
     sys.exit("fake oscillon: only `run`")
@@ -41,6 +41,9 @@ put("config.json", {"system": {"N": 100, "Lx": 10.0, "Ly": 10.0, "depth": 1.0},
                     "stage": [{"name": "s", "cycles": 4, "drive": {"Gamma": 3.0, "fstar": 0.3}}]})
 put("metadata.json", {"run_file": args[1], "overrides": sets, "oscillon_version": "fake",
                       "git_commit": "0000000", "layer_depth": 1.0})
+if os.environ.get("FAKE_RUNNING_S"):  # a while "running" first, as at a checkpoint
+    put("status.json", {"state": "running", "cycle": 2, "stage": 0, "wall_s": 0.2})
+    time.sleep(float(os.environ["FAKE_RUNNING_S"]))
 put("status.json", {"state": "finished", "cycle": 4, "stage": 0, "wall_s": 0.5})
 put("argv.json", args)
 with open(os.path.join(d, "checkpoint.bin"), "wb") as fh:
@@ -241,6 +244,24 @@ class PipelineWithFakeBinary(unittest.TestCase):
         pipe, rc, logged = self.execute(selected=["partial"])
         self.assertEqual(pipe.started, 0, logged)
         self.assertIn("digest partial: from its run directory (finished)", logged)
+        self.assertEqual(paper.read_digest(self.results, "partial")["state"], "finished")
+
+    def test_running_run_digest_refreshed(self):
+        seen = []
+        pipe = paper.Pipeline("full", [self.runs[4]], self.out, self.results, self.binary, 1)
+        write = pipe.write_digest
+        pipe.write_digest = lambda r, error="": seen.append(write(r, error)["state"])
+        saved = paper.DIGEST_REFRESH_S
+        paper.DIGEST_REFRESH_S = 0
+        os.environ["FAKE_RUNNING_S"] = "1.5"
+        try:
+            with redirect_stdout(io.StringIO()):
+                self.assertEqual(pipe.execute(["partial"]), 0)
+        finally:
+            paper.DIGEST_REFRESH_S = saved
+            del os.environ["FAKE_RUNNING_S"]
+        self.assertEqual(seen[0], "running")  # while it ran, from its status "running"
+        self.assertEqual(seen[-1], "finished")  # at once when it ended
         self.assertEqual(paper.read_digest(self.results, "partial")["state"], "finished")
 
     def test_unknown_name_is_refused(self):
