@@ -730,6 +730,7 @@ class Pipeline:
 # Per-run digests: one run directory -> digest.json (its analysis) + digest.h5 (arrays)
 # =============================================================================================
 # Everything here reads one run directory (RunDir); nothing here compares runs.
+# --- numbers (used at report time too) -------------------------------------------------------
 def nan() -> float:
     return float("nan")
 
@@ -753,6 +754,8 @@ def mean_sem(x: np.ndarray) -> Tuple[float, float, float]:
 def gamma_round(g: float) -> float:
     return round(float(g), 6)
 
+
+# --- the stages of a run ---------------------------------------------------------------------
 def stage_rows(ts: dict, stage: int) -> np.ndarray:
     return np.flatnonzero(ts["stage"].astype(int) == stage) if ts else np.zeros(0, int)
 
@@ -1204,7 +1207,8 @@ def make_digest(r: Run, d: str, mode: str) -> Tuple[dict, Dict[str, np.ndarray]]
 # Report time: digests -> the numbers and the figures of the report
 # =============================================================================================
 # Everything here reads digests only (never a run directory); the numbers that compare
-# runs (the Gamma_c ratio, friction factors, Fig. 3's mu_w threshold, ...) are made here.
+# runs (the Gamma_c ratio, friction factors, ...) are made here, and in build_report (Fig. 3's
+# mu_w threshold, the comparisons with the paper).
 # --- Fig. 1 (report time) --------------------------------------------------------------------
 def amplitude_at_reduced(rows: List[dict], gc: float, eps: float) -> float:
     up = sorted([r for r in rows if r["dir"] > 0 and r["complete"]], key=lambda r: r["Gamma"])
