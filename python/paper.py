@@ -258,6 +258,12 @@ def read_json(path: str) -> dict:
         return {}
 
 
+def _tmp(path: str) -> str:
+    """A temporary name beside path, this process's own (a --no-run beside a pipeline may write
+    the same digest)."""
+    return f"{path}.{os.getpid()}.tmp"
+
+
 def _fsync_replace(tmp: str, path: str) -> None:
     with open(tmp, "rb") as fh:
         os.fsync(fh.fileno())
@@ -267,7 +273,7 @@ def _fsync_replace(tmp: str, path: str) -> None:
 def write_json_atomic(path: str, data) -> None:
     """Stable JSON (sorted keys, indent 1: readable git diffs), written to a temporary file and
     renamed into place."""
-    tmp = path + ".tmp"
+    tmp = _tmp(path)
     with open(tmp, "w") as fh:
         json.dump(data, fh, indent=1, sort_keys=True)
         fh.write("\n")
@@ -278,7 +284,7 @@ def write_h5_atomic(path: str, arrays: Dict[str, np.ndarray]) -> None:
     """Datasets named like "hydro/nu", gzip-compressed (shuffled), without time stamps (an
     unchanged array rewrites the same bytes)."""
     import h5py
-    tmp = path + ".tmp"
+    tmp = _tmp(path)
     with h5py.File(tmp, "w") as f:
         for name, a in sorted(arrays.items()):
             a = np.asarray(a)
@@ -312,7 +318,7 @@ def store_final_state(checkpoint: str, dest_xz: str) -> dict:
     """Compresses a run's final checkpoint (lzma) to dest_xz; returns its record for the run's
     digest.json: file, sha256 and size of the checkpoint itself, size compressed."""
     os.makedirs(os.path.dirname(dest_xz), exist_ok=True)
-    tmp = dest_xz + ".tmp"
+    tmp = _tmp(dest_xz)
     with open(checkpoint, "rb") as src, lzma.open(tmp, "wb") as dst:
         shutil.copyfileobj(src, dst, 1 << 20)
     _fsync_replace(tmp, dest_xz)
@@ -326,11 +332,11 @@ def unpack_final_state(src_xz: str, dest: str, sha256: str) -> str:
     replaced file: the dependent run must not start from it)."""
     if os.path.exists(dest) and sha256_of(dest) == sha256:
         return dest
-    tmp = dest + ".tmp"
+    tmp = _tmp(dest)
     try:
         with lzma.open(src_xz, "rb") as src, open(tmp, "wb") as dst:
             shutil.copyfileobj(src, dst, 1 << 20)
-    except lzma.LZMAError as exc:
+    except (lzma.LZMAError, EOFError) as exc:  # damaged or truncated
         os.remove(tmp)
         raise ValueError(f"{src_xz} is damaged: {exc}") from exc
     got = sha256_of(tmp)

@@ -97,6 +97,10 @@ class FinalState(unittest.TestCase):
         with self.assertRaises(ValueError):
             paper.unpack_final_state(self.xz, dest, self.rec["sha256"])
         self.assertFalse(os.path.exists(dest))
+        os.truncate(self.xz, 100)  # cut short
+        with self.assertRaisesRegex(ValueError, "damaged"):
+            paper.unpack_final_state(self.xz, dest, self.rec["sha256"])
+        self.assertEqual([f for f in os.listdir(self.dir) if f.endswith(".tmp")], [])
 
 
 class SkipRules(unittest.TestCase):
