@@ -4,6 +4,7 @@ formation in oscillated granular layers", Phys. Rev. E 69, 031301 (2004).
 
     /usr/bin/python3 python/paper.py full  [-j 2] [--out DIR] [--results DIR] [--binary build/oscillon]
                                            [--no-run] [--only NAME,...] [--redo NAME,...]
+                                           [--budget MINUTES]
     /usr/bin/python3 python/paper.py quick [same options]
 
 (`make paper` / `make paper-quick`.) Each mode is a list of runs (name, run file under paper/runs/
@@ -33,6 +34,10 @@ those (the report is about every run, as always). SIGINT/SIGTERM stop the pipeli
 every running oscillon gets one SIGTERM, writes a checkpoint at its next cycle boundary and exits
 (status 3); the next invocation continues. Per run, the wall time of every oscillon process is
 kept in <out>/timings.json; its log (stdout + stderr) in <out>/logs/.
+
+--budget MINUTES plans for a session that ends: the runs go longest first, and a run is started
+only if its estimated wall time (ESTIMATED_WALL_S, or the wall time of its own finished digest)
+plus 15% ends within MINUTES of the start; the others are "deferred" to the next invocation.
 
 Exit status: 0 all runs finished (and, in quick mode, every asserted fact holds); 1 a run failed
 or could not start, or an error; 3 interrupted (resumable); 4 quick mode: a fact failed.
@@ -178,7 +183,7 @@ def full_runs() -> List[Run]:
         Run("fig3-c", "paper/runs/fig3-continue.toml", ("plate.mu=0", "plate.e0=0.5"), "fig3",
             "c", start_from="fig3-squares", what="Fig. 3(c): mu_w = 0 and e0_w = 0.5"),
         *fig3_threshold_runs(),
-        *fig4_e03_runs(e + "fig4-frictionless-squares.toml"),
+        *fig4_e03_runs(),
         *fig3_sidewall_runs(),
     ]
     return runs
@@ -224,16 +229,47 @@ def fig3_sidewall_runs() -> List[Run]:
 
 
 # Sec. IV B: "we reduced the values for e0_g and e0_w down to 0.3, but this did not yield stable
-# patterns": Fig. 4's three cases again with e0 = 0.3 for grains and plate.
-def fig4_e03_runs(file: str) -> List[Run]:
+# patterns": Fig. 4's three cases again with e0 = 0.3 for grains and plate. At e0 = 0.3 the flat
+# layer alone costs ~144 s of one core per cycle, so it is run once (fig4-flat-e03) and the three
+# cases continue from its final state for 60 cycles (paper/runs/fig4-switch.toml says why 60).
+def fig4_e03_runs() -> List[Run]:
+    q = "paper/runs/"
     e03 = ("grains.e0=0.3", "plate.e0=0.3")
     return [
-        Run("fig4-a-e03", file, e03, "fig4", "a-e03", what="Fig. 4(a) with e0 = 0.3"),
-        Run("fig4-b-e03", file, e03 + ("stage.2.drive.fstar=0.44",), "fig4", "b-e03",
-            what="Fig. 4(b) with e0 = 0.3"),
-        Run("fig4-c-e03", file, e03 + ("stage.2.drive.Gamma=4.0", "stage.2.drive.fstar=0.38"),
-            "fig4", "c-e03", what="Fig. 4(c) with e0 = 0.3"),
+        Run("fig4-flat-e03", q + "fig4-flat.toml", e03, "fig4", "flat-e03",
+            what="Fig. 4's flat start (Gamma 2, f* 0.27) with e0 = 0.3, 20 cycles"),
+        Run("fig4-a-e03", q + "fig4-switch.toml", e03, "fig4", "a-e03", start_from="fig4-flat-e03",
+            what="Fig. 4(a) with e0 = 0.3: switched to Gamma 3.0, f* = 0.27, 60 cycles"),
+        Run("fig4-b-e03", q + "fig4-switch.toml", e03 + ("drive.fstar=0.44",), "fig4", "b-e03",
+            start_from="fig4-flat-e03",
+            what="Fig. 4(b) with e0 = 0.3: switched to Gamma 3.0, f* = 0.44, 60 cycles"),
+        Run("fig4-c-e03", q + "fig4-switch.toml", e03 + ("drive.Gamma=4.0", "drive.fstar=0.38"),
+            "fig4", "c-e03", start_from="fig4-flat-e03",
+            what="Fig. 4(c) with e0 = 0.3: switched to Gamma 4.0, f* = 0.38, 60 cycles"),
     ]
+
+
+# What each full-mode run costs: seconds of wall time on this 2-core machine with two runs at a
+# time, the --budget planner's input. Measured where the run was made in sessions 3-5 (the Runs
+# table of paper/REPORT.md, 2026-12-15); the others scaled per cycle from partial runs of that
+# table: fig3-squares, 5,988 s for 73 of its 100 cycles (82 s per cycle of the 181,390-grain
+# layer; its 60-cycle continuations and the walled boxes alike), and fig4-a-e03 (the old
+# two-stage version), 2,584 s for 18 flat cycles at e0 = 0.3 (144 s per cycle; after the switch
+# assumed 120 s per cycle). A finished run's own digest, where there is one, replaces the
+# estimate (Pipeline.estimate).
+FIG3_CYCLE_S, E03_FLAT_CYCLE_S, E03_SWITCHED_CYCLE_S = 82.0, 144.0, 120.0
+ESTIMATED_WALL_S = {
+    "fig5-frictional": 295, "fig5-frictionless": 181, "fig2": 811,
+    "fig1-frictional": 2064, "fig1-frictionless": 2412,
+    "sec4c-a-frictional": 3000, "sec4c-a-frictionless": 750, "sec4c-a-frictionless-e05": 1178,
+    "sec4c-b-frictional": 693, "sec4c-b-frictionless": 500, "sec4c-b-frictionless-e05": 905,
+    "fig4-a": 6962, "fig4-b": 2910, "fig4-c": 3414,
+    **{n: 100 * FIG3_CYCLE_S for n in ("fig3-squares", "fig3-walls-squares", "fig3-smoothwalls-squares")},
+    **{n: 60 * FIG3_CYCLE_S for n in ("fig3-a", "fig3-b", "fig3-c", "fig3-e01", "fig3-walls-b",
+                                      "fig3-smoothwalls-b", *(f"fig3-mu{mu}" for mu in FIG3_MU_W))},
+    "fig4-flat-e03": 20 * E03_FLAT_CYCLE_S,
+    **{f"fig4-{v}-e03": 60 * E03_SWITCHED_CYCLE_S for v in "abc"},
+}
 
 
 MODES = {"full": full_runs, "quick": quick_runs}
@@ -489,8 +525,11 @@ def last_error_line(path: str) -> str:
 
 
 class Pipeline:
-    def __init__(self, mode: str, runs: List[Run], out: str, results: str, binary: str, jobs: int):
+    def __init__(self, mode: str, runs: List[Run], out: str, results: str, binary: str, jobs: int,
+                 budget_s: Optional[float] = None):
         self.mode, self.runs, self.out, self.binary, self.jobs = mode, runs, out, binary, jobs
+        # --budget: no run is started that would not end before this instant (time.monotonic)
+        self.deadline = None if budget_s is None else time.monotonic() + budget_s
         self.results = results
         self.by_name = {r.name: r for r in runs}
         self.dependents = {r.start_from for r in runs if r.start_from}  # runs others start from
@@ -505,6 +544,29 @@ class Pipeline:
 
     def dir(self, r: Run) -> str:
         return os.path.join(self.out, r.name)
+
+    # --- the budget planner ---------------------------------------------------------------------
+    def estimate(self, r: Run) -> float:
+        """Seconds of wall time r still needs: its finished digest's own wall time where an
+        earlier run of the same definition left one, else ESTIMATED_WALL_S (0 if unknown: the
+        quick mode's runs); a run directory to resume needs the fraction of cycles not done."""
+        dg = self.digest(r.name) or {}
+        full = ESTIMATED_WALL_S.get(r.name, 0.0) if self.mode == "full" else 0.0
+        if dg.get("state") == "finished" and finite(dg.get("wall_s")) and \
+                dg.get("definition") == r.definition():
+            full = float(dg["wall_s"])
+        st = read_json(os.path.join(self.dir(r), "status.json"))
+        total = dg.get("cycles") or 0
+        if run_state(self.dir(r)) in ("running", "stopped") and total > 0:
+            return full * max(0.0, 1.0 - float(st.get("cycle", 0)) / total)
+        return full
+
+    def fits(self, r: Run) -> Tuple[bool, str]:
+        """Whether r, started now, ends within the budget (with a 15% margin for a noisy host)."""
+        if self.deadline is None:
+            return True, ""
+        need, left = 1.15 * self.estimate(r), self.deadline - time.monotonic()
+        return need <= left, f"needs ~{need / 60:.0f} min, {max(left, 0) / 60:.0f} min of the budget left"
 
     def digest(self, name: str) -> Optional[dict]:
         return read_digest(self.results, name)
@@ -679,6 +741,8 @@ class Pipeline:
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._signal)
         pending = [r for r in self.runs if r.name in selected]
+        if self.deadline is not None:  # longest first: the cores stay busy until the budget ends
+            pending.sort(key=lambda r: -self.estimate(r))
         last_progress = time.monotonic()
         while pending or self.running:
             for r in list(pending):
@@ -709,6 +773,13 @@ class Pipeline:
                         log(f"skip   {r.name}: {why}")
                         pending.remove(r)
                         continue
+                ok, why = self.fits(r)
+                if not ok:  # the budget only shrinks: it will not fit later either
+                    self.outcome[r.name] = "deferred"
+                    self.messages[r.name] = f"not started: {why} (--budget)"
+                    log(f"defer  {r.name}: {why}")
+                    pending.remove(r)
+                    continue
                 pending.remove(r)
                 self.launch(r, action, init)
             if self.stop and not self.running:
@@ -1924,6 +1995,7 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
             ("fig4", "Fig. 4 — frictionless grains in 100σ × 100σ (65,500 grains)",
              {"a": "unstable stripelike structure", "b": "stripes, oscillating (period ≈ 40T)",
               "c": "irregularly moving peaks, sometimes stripelike or cellular",
+              "flat-e03": "flat (Γ = 2: the start of the e0 = 0.3 runs)",
               "a-e03": "no stable pattern", "b-e03": "no stable pattern",
               "c-e03": "no stable pattern"})):
         f = results.get(key)
@@ -2022,6 +2094,14 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
               f"{fnum(wall, 1)} | {fmt(coll, 3)} | {fmt(rate, 3)} |")
     R.add("", f"Sum of the runs' wall times: {tot_wall:.0f} s ({tot_wall / 3600:.2f} h of one core "
           f"each, run {pipe.jobs} at a time).", "")
+    todo = [r for r in runs if states[r.name] != "finished"]
+    if mode == "full" and todo:
+        left = sum(pipe.estimate(r) for r in todo)
+        R.add(f"Not finished yet: {len(todo)} runs, estimated {left / 3600:.1f} h of one core "
+              f"more (`ESTIMATED_WALL_S` in `python/paper.py`: measured or scaled per cycle), so "
+              f"the whole of `make paper` costs about {(tot_wall + left) / 3600:.0f} core-hours "
+              f"on this machine: {(tot_wall + left) / 3600 / pipe.jobs:.0f} h of wall time on "
+              f"its {pipe.jobs} cores.", "")
     if facts:
         R.add("## Facts asserted by the quick mode", "",
               "Checked by `tests/e2e/test_paper_quick.sh` (from `summary.json`). Fact (b) is the "
@@ -2128,7 +2208,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                                                        "every run)")
     ap.add_argument("--redo", metavar="NAME,...", help="delete these runs' directories and "
                                                        "digests and run them again")
+    ap.add_argument("--budget", type=float, metavar="MINUTES",
+                    help="start only runs that end within MINUTES from now (their estimated wall "
+                         "time + 15%%), longest first; the others are deferred to a later "
+                         "invocation (for a session of limited length: what is left running "
+                         "when a machine goes away is lost)")
     a = ap.parse_args(argv)
+    if a.budget is not None and a.budget <= 0:
+        ap.error(f"--budget must be positive minutes (got {a.budget:g})")
     t_start = time.monotonic()
     mode = a.mode
     runs = MODES[mode]()
@@ -2163,7 +2250,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(f"paper.py: another pipeline is working in {out} (use --no-run to only "
                   f"rewrite the report)", file=sys.stderr)
             return 1
-    pipe = Pipeline(mode, runs, out, results_dir, binary, max(1, a.jobs))
+    pipe = Pipeline(mode, runs, out, results_dir, binary, max(1, a.jobs),
+                    None if a.budget is None else 60.0 * a.budget)
     log(f"mode {mode}: {len(runs)} runs in {out}, digests in {results_dir}, {pipe.jobs} at a time")
     redo(pipe, redo_names)
     pipe.refresh_digests()

@@ -280,5 +280,58 @@ class PipelineWithFakeBinary(unittest.TestCase):
         self.assertIn("no run named 'nope'", err.getvalue())
 
 
+class BudgetPlanner(unittest.TestCase):
+    """--budget: longest first, and no run started that would end after the budget (reference:
+    the rule stated in paper.py's docstring: estimated wall time + 15% within the budget)."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.out = os.path.join(self.tmp.name, "out")
+        self.results = os.path.join(self.out, "results")
+        self.binary = os.path.join(self.tmp.name, "oscillon")
+        with open(self.binary, "w") as fh:
+            fh.write(FAKE_OSCILLON)
+        os.chmod(self.binary, 0o755)
+        self.saved = dict(paper.ESTIMATED_WALL_S)
+        paper.ESTIMATED_WALL_S.update({"short": 60.0, "long": 600.0, "huge": 5000.0})
+        R = paper.Run
+        self.runs = [R("short", FILE, (), "fig3", "mu0.1"), R("huge", FILE, (), "fig3", "mu0.2"),
+                     R("long", FILE, (), "fig3", "mu0.3")]
+
+    def tearDown(self):
+        paper.ESTIMATED_WALL_S.clear()
+        paper.ESTIMATED_WALL_S.update(self.saved)
+        self.tmp.cleanup()
+
+    def execute(self, budget_s):
+        pipe = paper.Pipeline("full", self.runs, self.out, self.results, self.binary, 1, budget_s)
+        logged = io.StringIO()
+        with redirect_stdout(logged):
+            rc = pipe.execute([r.name for r in self.runs])
+        return pipe, rc, logged.getvalue()
+
+    def test_deferred_and_longest_first(self):
+        # 20 min: long (600 s x 1.15 = 11.5 min) and short fit, huge (96 min) does not.
+        pipe, rc, logged = self.execute(20 * 60.0)
+        self.assertEqual(rc, 1, logged)  # not every selected run finished
+        self.assertEqual(pipe.outcome["huge"], "deferred")
+        self.assertIn("defer  huge: needs ~96 min", logged)
+        self.assertEqual((pipe.outcome["long"], pipe.outcome["short"]), ("finished", "finished"))
+        self.assertLess(logged.index("run    long"), logged.index("run    short"), logged)
+        self.assertFalse(os.path.exists(os.path.join(self.out, "huge")))
+
+    def test_finished_digest_replaces_the_estimate(self):
+        run = self.runs[1]
+        pipe = paper.Pipeline("full", self.runs, self.out, self.results, self.binary, 1, 60.0)
+        self.assertEqual(pipe.estimate(run), 5000.0)
+        paper.write_digest_files(self.results, run.name, finished_digest(run, wall_s=58.0), {})
+        self.assertEqual(pipe.estimate(run), 58.0)  # x 1.15 = 67 s > 60 s
+        self.assertEqual(pipe.fits(run), (False, "needs ~1 min, 1 min of the budget left"))
+
+    def test_no_budget_starts_everything(self):
+        pipe, rc, logged = self.execute(None)
+        self.assertEqual((rc, pipe.started), (0, 3), logged)
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)
