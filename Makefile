@@ -30,10 +30,13 @@ clean:
 	rm -rf $(BUILD)
 
 # The paper's figures and numbers (paper/README.md): `paper` runs the paper's systems (many hours
-# on 2 cores; resumable: run it again after an interruption), `paper-quick` reduced ones (minutes).
+# on 2 cores; resumable: run it again after an interruption, also on another machine from the
+# committed paper/results/; PAPER_ARGS="--budget MINUTES" for a session of limited length),
+# `paper-quick` reduced ones (minutes).
 .PHONY: paper paper-quick
+PAPER_ARGS ?=
 paper: build
-	$(PY) python/paper.py full --binary $(BUILD)/oscillon -j $(JOBS)
+	$(PY) python/paper.py full --binary $(BUILD)/oscillon -j $(JOBS) $(PAPER_ARGS)
 
 paper-quick: build
 	$(PY) python/paper.py quick --binary $(BUILD)/oscillon -j $(JOBS)

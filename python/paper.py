@@ -251,7 +251,7 @@ def fig4_e03_runs() -> List[Run]:
 
 # What each full-mode run costs: seconds of wall time on this 2-core machine with two runs at a
 # time, the --budget planner's input. Measured where the run was made in sessions 3-5 (the Runs
-# table of paper/REPORT.md, 2026-12-15); the others scaled per cycle from partial runs of that
+# table of paper/history/REPORT-2026-12-15.md); the others scaled per cycle from partial runs of that
 # table: fig3-squares, 5,988 s for 73 of its 100 cycles (82 s per cycle of the 181,390-grain
 # layer; its 60-cycle continuations and the walled boxes alike), and fig4-a-e03 (the old
 # two-stage version), 2,584 s for 18 flat cycles at e0 = 0.3 (144 s per cycle; after the switch
@@ -1135,7 +1135,22 @@ def pattern_summary(run: RunDir, stage: Optional[int] = None) -> dict:
         if len(w) >= 3 and np.mean(w != 2) > 0.5:
             t_lost = float(st["cycle"][idx[j]] - st["cycle"][idx[0]])
             break
+    # The local bond order of the peaks, per frame (local_square_order): the measure of Fig. 3's
+    # order that a pattern broken into domains does not lose.
+    order = {}
+    if st.column_density is not None:
+        Lx, Ly = float(run.config["system"]["Lx"]), float(run.config["system"]["Ly"])
+        order = local_square_order(st.column_density[idx], Lx, Ly, st["pattern_wavelength"][idx])
+        t0 = run.stages()[stage].first_cycle if stage is not None else 0
+        order["t"] = [int(c) - t0 for c in st["cycle"][idx]]  # cycles since the stage began
+
+    def late_order(key: str) -> float:  # the mean over the second half, as psi2 ... below
+        x = np.asarray(order.get(key, []), float)[len(idx) // 2:]
+        return float(np.mean(x[np.isfinite(x)])) if np.any(np.isfinite(x)) else nan()
+
     return {"frames": int(len(idx)), "labels": dict(counts), "labels_late": dict(late),
+            "order": order, "psi4_local": late_order("psi4_local"),
+            "psi6_local": late_order("psi6_local"),
             "t_not_squares": t_lost,
             "majority_late": late.most_common(1)[0][0] if late else "",
             "psi2": float(np.mean(st["psi2"][half])), "psi4": float(np.mean(st["psi4"][half])),
@@ -1144,42 +1159,138 @@ def pattern_summary(run: RunDir, stage: Optional[int] = None) -> dict:
             "pattern_wavelength": float(np.mean(st["pattern_wavelength"][half]))}
 
 
-def stripe_oscillation(run: RunDir, stage: int) -> dict:
-    """Fig. 4(b): the period of the stripes' oscillation about their mean position, from the
-    phase of the dominant 2D mode of the column density (strobed at f/2)."""
-    st = run.strobe()
-    if st is None or st.column_density is None:
-        return {}
-    idx = st.of_stage(stage)[1:]
-    if len(idx) < 16:
-        return {}
-    cd = st.column_density[idx].astype(float)
-    cd -= cd.mean(axis=(1, 2), keepdims=True)
+def pattern_peaks(frame: np.ndarray, Lx: float, Ly: float, wavelength: float) -> np.ndarray:
+    """The peaks of a column-density frame (ny × nx over Lx × Ly, periodic): the field smoothed
+    with a Gaussian of width wavelength/8, its local maxima over a disc of radius wavelength/3
+    that stand out by more than half a standard deviation above the mean (of a plateau of equal
+    values, one cell). Positions (x, y), in sigma, at the cell centres."""
+    ny, nx = frame.shape
+    dx, dy = Lx / nx, Ly / ny
+    f = np.asarray(frame, float)
+    kx = 2 * math.pi * np.fft.fftfreq(nx, d=dx)[None, :]
+    ky = 2 * math.pi * np.fft.fftfreq(ny, d=dy)[:, None]
+    width = wavelength / 8
+    g = np.real(np.fft.ifft2(np.fft.fft2(f) * np.exp(-0.5 * width ** 2 * (kx ** 2 + ky ** 2))))
+    r = wavelength / 3
+    is_max = g > g.mean() + 0.5 * g.std()
+    for oy in range(-int(r / dy), int(r / dy) + 1):
+        for ox in range(-int(r / dx), int(r / dx) + 1):
+            if (ox or oy) and (ox * dx) ** 2 + (oy * dy) ** 2 <= r * r:
+                # ties (a plateau) go to one cell: strictly above the neighbours of one half
+                nb = np.roll(g, (oy, ox), axis=(0, 1))
+                is_max &= (g > nb) if (oy, ox) > (0, 0) else (g >= nb)
+    iy, ix = np.nonzero(is_max)
+    return np.column_stack([(ix + 0.5) * dx, (iy + 0.5) * dy])
+
+
+def bond_order(points: np.ndarray, Lx: float, Ly: float, m: int) -> float:
+    """Mean local m-fold bond-orientational order of a set of points in a periodic Lx × Ly box:
+    for each point |(1/m) sum_j exp(i m theta_j)| over its m nearest neighbours j (theta: the
+    bond's angle), averaged over the points. 1 for a perfect square (m = 4) or triangular
+    (m = 6) lattice whatever its orientation, so that a lattice broken into domains of several
+    orientations stays ordered by this measure while the global psi_m of the spectrum drops;
+    nan for fewer than m + 1 points."""
+    n = len(points)
+    if n < m + 1:
+        return nan()
+    d = points[None, :, :] - points[:, None, :]
+    d[..., 0] -= Lx * np.round(d[..., 0] / Lx)
+    d[..., 1] -= Ly * np.round(d[..., 1] / Ly)
+    r2 = (d ** 2).sum(axis=2)
+    np.fill_diagonal(r2, np.inf)
+    near = np.argsort(r2, axis=1)[:, :m]
+    rows = np.arange(n)[:, None]
+    theta = np.arctan2(d[rows, near, 1], d[rows, near, 0])
+    return float(np.mean(np.abs(np.exp(1j * m * theta).mean(axis=1))))
+
+
+def local_square_order(frames: np.ndarray, Lx: float, Ly: float, wavelengths: np.ndarray) -> dict:
+    """Per strobed frame: the mean local 4-fold (squares) and 6-fold (hexagons) bond order of
+    the pattern's peaks (pattern_peaks, bond_order) and their number."""
+    psi4, psi6, peaks = [], [], []
+    for frame, lam in zip(frames, wavelengths):
+        if not (finite(float(lam)) and lam > 0):
+            psi4.append(nan()), psi6.append(nan()), peaks.append(0)
+            continue
+        pts = pattern_peaks(frame, Lx, Ly, float(lam))
+        psi4.append(bond_order(pts, Lx, Ly, 4))
+        psi6.append(bond_order(pts, Lx, Ly, 6))
+        peaks.append(int(len(pts)))
+    return {"psi4_local": psi4, "psi6_local": psi6, "peaks": peaks}
+
+
+def dominant_mode_track(cd: np.ndarray, Lx: float, Ly: float) -> dict:
+    """The pattern's dominant 2D Fourier mode over a sequence of column-density frames (frames ×
+    ny × nx): the mode of most power summed over the second half of the frames (wavelength
+    > 5 sigma), and per frame its amplitude and its phase as a position along k (unwrapped)."""
+    cd = cd.astype(float) - cd.mean(axis=(1, 2), keepdims=True)
     F = np.fft.rfft2(cd)
-    half = len(idx) // 2
+    half = len(cd) // 2
     P = (np.abs(F[half:]) ** 2).sum(axis=0)
-    Lx, Ly = float(run.config["system"]["Lx"]), float(run.config["system"]["Ly"])
     ny = cd.shape[1]
     my = np.fft.fftfreq(ny, d=1.0 / ny)[:, None]
     mx = np.arange(P.shape[1])[None, :]
     kk = 2 * math.pi * np.hypot(mx / Lx, my / Ly)
     P[(kk == 0) | (kk > 2 * math.pi / 5.0)] = 0   # pattern modes only: wavelength > 5 sigma
     ky, kx = np.unravel_index(int(np.argmax(P)), P.shape)
-    phi = np.unwrap(np.angle(F[:, ky, kx]))[half:]
-    t = st["cycle"][idx][half:]
-    if len(phi) < 8:
-        return {}
     mky = ky if ky <= ny // 2 else ky - ny
     k = 2 * math.pi * math.hypot(kx / Lx, mky / Ly)
-    x = -phi / k
-    x = x - np.polyval(np.polyfit(t, x, 1), t)   # remove a steady drift
-    spec = np.abs(np.fft.rfft(x * np.hanning(len(x)))) ** 2
-    freqs = np.fft.rfftfreq(len(x), d=float(np.median(np.diff(t))))
-    spec[0] = 0
-    j = int(np.argmax(spec))
-    return {"period_T": float(1 / freqs[j]) if freqs[j] > 0 else nan(),
-            "rms_displacement": float(np.std(x)), "mode": [int(kx), int(mky)],
-            "wavelength": 2 * math.pi / k, "frames": int(len(x))}
+    return {"mode": [int(kx), int(mky)], "k": k, "amplitude": np.abs(F[:, ky, kx]),
+            "x": -np.unwrap(np.angle(F[:, ky, kx])) / k}
+
+
+def oscillation_period(t: np.ndarray, x: np.ndarray) -> dict:
+    """The period of an oscillation of x(t) about a slow drift: for each trial period between 4
+    sampling intervals and 2/3 of the window (at least 1.5 periods observed), the least-squares
+    fit of a sinusoid of that period plus a quadratic drift; the period whose sinusoid explains
+    most of what the quadratic alone leaves (a Lomb-Scargle periodogram with a floating drift),
+    that fraction, and the rms of the oscillation about the drift."""
+    t, x = np.asarray(t, float), np.asarray(x, float)
+    if len(t) < 12:
+        return {}
+    tc = (t - t.mean()) / max(float(np.ptp(t)), 1e-12)  # centred and scaled: a well-posed fit
+    drift = np.column_stack([np.ones_like(tc), tc, tc ** 2])
+    coef, *_ = np.linalg.lstsq(drift, x, rcond=None)
+    left = float(np.sum((x - drift @ coef) ** 2))
+    if not left > 0:
+        return {}
+    dt = float(np.median(np.diff(t)))
+    window = float(t[-1] - t[0])
+    periods = np.linspace(4 * dt, 2 * window / 3, 400)
+    explained, rms = np.empty(len(periods)), np.empty(len(periods))
+    for n, T in enumerate(periods):
+        w = 2 * math.pi / T
+        A = np.column_stack([np.cos(w * t), np.sin(w * t), drift])
+        coef, *_ = np.linalg.lstsq(A, x, rcond=None)
+        explained[n] = 1 - float(np.sum((x - A @ coef) ** 2)) / left
+        rms[n] = math.hypot(coef[0], coef[1]) / math.sqrt(2)
+    j = int(np.argmax(explained))
+    return {"period_T": float(periods[j]), "explained": float(explained[j]),
+            "rms_displacement": float(rms[j]), "window_T": window,
+            "searched_T": [float(periods[0]), float(periods[-1])]}
+
+
+def stripe_oscillation(run: RunDir, stage: int) -> dict:
+    """Fig. 4(b): the period of the stripes' oscillation about their mean position, from the
+    phase of the dominant 2D mode of the column density (strobed at f/2), over the part of the
+    stage where the stripes have formed: from the first frame whose mode amplitude reaches half
+    the median amplitude of the stage's second half."""
+    st = run.strobe()
+    if st is None or st.column_density is None:
+        return {}
+    idx = st.of_stage(stage)[1:]
+    if len(idx) < 16:
+        return {}
+    Lx, Ly = float(run.config["system"]["Lx"]), float(run.config["system"]["Ly"])
+    track = dominant_mode_track(st.column_density[idx], Lx, Ly)
+    amp = track["amplitude"]
+    formed = int(np.argmax(amp >= 0.5 * np.median(amp[len(amp) // 2:])))
+    t = st["cycle"][idx][formed:].astype(float)
+    res = oscillation_period(t, track["x"][formed:])
+    if not res:
+        return {}
+    return {**res, "mode": track["mode"], "wavelength": 2 * math.pi / track["k"],
+            "frames": int(len(t)), "cycles": [int(t[0]), int(t[-1])]}
 
 
 # The strobed frames that Figs. 3 and 4 show, the only column densities a digest keeps:
@@ -1540,6 +1651,36 @@ def report_patterns(digests: Dict[str, dict]) -> dict:
     return {v: dg["analysis"] for v, dg in digests.items()}
 
 
+def plot_order(digests: Dict[str, dict], path: str, title: str) -> bool:
+    """The local square order (bond_order of the peaks, m = 4) of every case against time: the
+    preparations (t < 0, time counted back from their end) and the continuations (t >= 0)."""
+    series = [(v, dg["analysis"]["order"]) for v, dg in sorted(digests.items())
+              if (dg.get("analysis") or {}).get("order", {}).get("psi4_local")]
+    if not series:
+        return False
+    fig, ax = plt.subplots(figsize=(8.5, 4.4))
+    for n, (v, o) in enumerate(series):
+        t = np.asarray(o["t"], float)
+        y = np.asarray(o["psi4_local"], float)
+        prep = v.endswith("squares") or v.startswith("flat")
+        if prep:  # t < 0: the preparation ends where the continuations begin
+            t = t - (t[-1] + 2)
+        ax.plot(t, y, "-" if not prep else "--", lw=1.2 if v in ("a", "b", "c", "squares") else 0.8,
+                color=f"C{n % 10}", label=v)
+    ax.axvline(0, color="0.5", lw=0.8, ls=":")
+    ax.axhline(math.sqrt(math.pi / 16), color="0.6", lw=0.8, ls=":",
+               label="random points (0.44)")
+    ax.set_ylim(0, 1)
+    ax.set_xlabel(r"$t\ /\ T$ (t = 0: the continuations start)")
+    ax.set_ylabel(r"local square order $\langle|\psi_4|\rangle$ of the peaks")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, ncol=3, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
 def snapshot_grid(rows: List[Tuple[str, dict, Dict[str, np.ndarray]]], path: str, title: str) -> bool:
     """rows: (label, digest, the arrays of its digest.h5): one row of panels per run, one panel
     per frame of its snapshots/*."""
@@ -1646,6 +1787,10 @@ def analyse(runs: List[Run], digests: Dict[str, dict], results_dir: str,
         if snapshot_grid(rows, p, "Fig. 3: column density (white = more grains); t = 0: (b) mu_w = 0, "
                          "(c) mu_w = 0 and e0_w = 0.5, (a) unchanged"):
             figs["fig3"] = p
+        p = os.path.join(fig_dir, "fig3_order.png")
+        if plot_order(dg, p, "Fig. 3: local square order of the pattern's peaks (1: every peak "
+                      "has four neighbours at right angles)"):
+            figs["fig3_order"] = p
 
     def do_fig4(dg):
         results["fig4"] = report_patterns(dg)
@@ -2004,11 +2149,19 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
         sec += [f"## {label}", ""]
         if key in figs:
             sec += [f"![{key}]({rel(figs[key])})", ""]
+        if f"{key}_order" in figs:
+            sec += [f"![{key} order]({rel(figs[key + '_order'])})", ""]
         sec += ["Pattern labels of the f/2-strobed column density (`strobe/pattern`; counts over "
                 "the stage after t = 0, and over its second half), mean ψ2, ψ4, ψ6 and contrast "
-                "over the second half.", "",
-                "| case | paper | labels (all) | labels (2nd half) | ψ2 | ψ4 | ψ6 | contrast | λ / σ |",
-                "|---|---|---|---|---|---|---|---|---|"]
+                "over the second half. ψ2, ψ4, ψ6 are global: the angular order of the power "
+                "spectrum's ring, which a pattern broken into domains of several orientations "
+                "loses. ψ4 loc and ψ6 loc are local: the mean over the pattern's peaks (maxima "
+                "of the column density smoothed over λ/8, over a disc of radius λ/3, more than "
+                "half a standard deviation above the mean) of |Σ exp(imθ)|/m over each peak's "
+                "m nearest neighbours (m = 4, 6), 1 for a perfect square (triangular) lattice "
+                "whatever its orientation, 0.44 (0.36) for random points; second-half means.", "",
+                "| case | paper | labels (all) | labels (2nd half) | ψ2 | ψ4 | ψ6 | ψ4 loc | ψ6 loc | contrast | λ / σ |",
+                "|---|---|---|---|---|---|---|---|---|---|---|"]
         for v in sorted(f):
             p = f[v]
             if not p:
@@ -2016,6 +2169,7 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
             lab = lambda c: ", ".join(f"{k} {n}" for k, n in sorted(c.items(), key=lambda kv: -kv[1]))
             sec.append(f"| {v} | {paper_text.get(v, 'stable squares (t < 0)')} | {lab(p['labels'])} | "
                        f"{lab(p['labels_late'])} | {p['psi2']:.2f} | {p['psi4']:.2f} | {p['psi6']:.2f} | "
+                       f"{fnum(p.get('psi4_local', nan()))} | {fnum(p.get('psi6_local', nan()))} | "
                        f"{p['contrast']:.1f} | {p['pattern_wavelength']:.1f} |")
             expect = {"fig3": {"squares": "squares", "a": "squares", "b": "disordered", "c": "disordered",
                                **{f"mu{mu}": "squares" if mu > 0.3 else "disordered" for mu in FIG3_MU_W},
@@ -2045,9 +2199,13 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
                           note="scan 0, 0.1, 0.2, 0.3, 0.4, 0.5 from the same square pattern")
         osc = (f.get("b") or {}).get("oscillation")
         if osc and finite(osc.get("period_T")):
-            sec += ["", f"Fig. 4(b): the dominant mode's position (drift removed) oscillates with "
-                    f"period {osc['period_T']:.0f}T (rms {osc['rms_displacement']:.2f}σ, "
-                    f"{osc['frames']} frames, λ = {osc['wavelength']:.1f}σ)."]
+            sec += ["", f"Fig. 4(b): the dominant mode's position (a quadratic drift removed) "
+                    f"oscillates with period {osc['period_T']:.0f}T: the least-squares sinusoid "
+                    f"of that period explains {100 * osc.get('explained', nan()):.0f}% of its "
+                    f"variance (rms {osc['rms_displacement']:.2f}σ; {osc['frames']} f/2 frames "
+                    f"from cycle {osc.get('cycles', ['?'])[0]} on, where the stripes have formed; "
+                    f"periods searched {osc.get('searched_T', [nan(), nan()])[0]:.0f}T to "
+                    f"{osc.get('searched_T', [nan(), nan()])[1]:.0f}T; λ = {osc['wavelength']:.1f}σ)."]
             R.compare("Fig. 4(b) stripe oscillation period", "≈ 40T", f"{osc['period_T']:.0f}T",
                       within(osc["period_T"], 40, 0.25), tol="25%")
         sec.append("")

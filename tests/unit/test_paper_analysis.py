@@ -1,0 +1,140 @@
+#!/usr/bin/python3
+"""Unit tests of python/paper.py's analysis functions on synthetic data with known answers
+(ctest unit_test_paper_analysis): the period of Fig. 4(b)'s oscillating stripes.
+
+    /usr/bin/python3 tests/unit/test_paper_analysis.py    (exit status 77: numpy/h5py missing)
+"""
+import math
+import os
+import sys
+import unittest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.dont_write_bytecode = True
+sys.path.insert(0, os.path.join(ROOT, "python"))
+try:
+    import numpy as np
+    import paper
+except ImportError as exc:  # not Debian's python3: nothing to test with
+    print(f"skipped: {exc}")
+    sys.exit(77)
+
+
+def stripes(t, x0, L=100.0, n=50, wavelength=20.0, angle=0.0, noise=0.0, seed=1):
+    """Column-density frames of stripes of the given wavelength whose crests sit at x0(t) along
+    their wave vector (at `angle` to x), on an n x n grid of an L x L box."""
+    rng = np.random.default_rng(seed)
+    c = (np.arange(n) + 0.5) * L / n
+    X, Y = np.meshgrid(c, c)  # [iy, ix]
+    u = X * math.cos(angle) + Y * math.sin(angle)
+    k = 2 * math.pi / wavelength
+    frames = [5 + 2 * np.cos(k * (u - x)) + noise * rng.standard_normal(u.shape) for x in x0]
+    return np.array(frames)
+
+
+class OscillationPeriod(unittest.TestCase):
+    """Reference: a sinusoid of known period about a quadratic drift (the estimator's model)."""
+
+    def test_pure_sinusoid_about_a_drift(self):
+        t = np.arange(0, 200, 2.0)
+        x = 1.5 * np.sin(2 * math.pi * t / 40 + 0.3) + 0.01 * t + 2e-5 * t ** 2
+        res = paper.oscillation_period(t, x)
+        self.assertAlmostEqual(res["period_T"], 40, delta=1.0)
+        self.assertGreater(res["explained"], 0.99)
+        self.assertAlmostEqual(res["rms_displacement"], 1.5 / math.sqrt(2), delta=0.05)
+
+    def test_noise_explains_little(self):
+        rng = np.random.default_rng(3)
+        t = np.arange(0, 200, 2.0)
+        res = paper.oscillation_period(t, rng.standard_normal(len(t)))
+        self.assertLess(res["explained"], 0.3)
+
+    def test_too_few_frames(self):
+        self.assertEqual(paper.oscillation_period(np.arange(10.0), np.zeros(10)), {})
+
+
+class DominantModeTrack(unittest.TestCase):
+    """Reference: synthetic stripes whose crest position is known at every frame."""
+
+    def test_position_follows_the_crests(self):
+        t = np.arange(0, 160, 2.0)
+        x0 = 2.0 * np.sin(2 * math.pi * t / 40) + 0.02 * t  # within lambda/2 per frame
+        for angle in (0.0, math.atan2(1, 5)):  # along x, and the mode (5, 1) of a 100 box
+            wl = 20.0 if angle == 0 else 100 / math.hypot(5, 1)
+            cd = stripes(t, x0, wavelength=wl, angle=angle, noise=0.3)
+            tr = paper.dominant_mode_track(cd, 100.0, 100.0)
+            self.assertAlmostEqual(2 * math.pi / tr["k"], wl, places=6)
+            dx = tr["x"] - x0
+            self.assertLess(np.std(dx), 0.05, angle)  # the same track up to a constant
+            res = paper.oscillation_period(t, tr["x"])
+            self.assertAlmostEqual(res["period_T"], 40, delta=1.5)
+
+
+def lattice_field(points, L=200.0, n=200, width=2.5):
+    """A column-density frame with a Gaussian bump of the given width at each point (periodic)."""
+    c = (np.arange(n) + 0.5) * L / n
+    X, Y = np.meshgrid(c, c)
+    f = np.ones((n, n))
+    for px, py in points:
+        ddx = (X - px + L / 2) % L - L / 2
+        ddy = (Y - py + L / 2) % L - L / 2
+        f += 3 * np.exp(-(ddx ** 2 + ddy ** 2) / (2 * width ** 2))
+    return f
+
+
+class LocalBondOrder(unittest.TestCase):
+    """Reference: perfect lattices (bond order 1 by construction: each point's m nearest bonds
+    are m-fold symmetric) and uncorrelated points (|mean of m random unit phasors| ~ 1/sqrt(m)
+    on average: Rayleigh, sqrt(pi/(4m)) = 0.44 for m = 4)."""
+
+    def square(self, a=20.0, L=200.0, angle=0.0, shift=(3.0, 7.0)):
+        # A square lattice commensurate with the periodic box (angle 0), or a rotated patch of one
+        # (the box edges then break a few bonds).
+        pts = [(i * a + shift[0], j * a + shift[1]) for i in range(int(L / a)) for j in range(int(L / a))]
+        if angle:
+            c, s = math.cos(angle), math.sin(angle)
+            pts = [((x - L / 2) * c - (y - L / 2) * s + L / 2, (x - L / 2) * s + (y - L / 2) * c + L / 2)
+                   for x, y in pts]
+            pts = [(x, y) for x, y in pts if 0 <= x < L and 0 <= y < L]
+        return np.array(pts)
+
+    def test_square_lattice(self):
+        pts = self.square()
+        self.assertAlmostEqual(paper.bond_order(pts, 200, 200, 4), 1.0, places=9)
+        self.assertLess(paper.bond_order(pts, 200, 200, 6), 0.5)
+
+    def test_triangular_lattice(self):
+        a, L = 20.0, 200.0
+        h = a * math.sqrt(3) / 2
+        rows = 2 * int(L / h / 2)  # even: the alternating rows are periodic in y
+        pts = np.array([((i + 0.5 * (j % 2)) * a, j * h) for i in range(10) for j in range(rows)])
+        order6 = paper.bond_order(pts, L, rows * h, 6)
+        self.assertGreater(order6, 0.99)
+
+    def test_random_points(self):
+        pts = np.random.default_rng(5).uniform(0, 200, size=(400, 2))
+        self.assertAlmostEqual(paper.bond_order(pts, 200, 200, 4), math.sqrt(math.pi / 16), delta=0.06)
+
+    def test_peaks_found_in_a_field(self):
+        pts = self.square(angle=0.0)
+        found = paper.pattern_peaks(lattice_field(pts), 200, 200, 20.0)
+        self.assertEqual(len(found), len(pts))
+        d = np.hypot(*(found[:, None, :] - pts[None, :, :]).transpose(2, 0, 1))
+        self.assertLess(d.min(axis=1).max(), 1.0)  # every peak within a cell of a bump
+
+    def test_domains_keep_local_order(self):
+        # Two square domains at 0 and 30 degrees: the local order stays high (the global psi4
+        # of the spectrum would not).
+        left = self.square()
+        left = left[left[:, 0] < 100]
+        right = self.square(angle=math.radians(30))
+        right = right[right[:, 0] >= 110]
+        frame = lattice_field(np.vstack([left, right]))
+        res = paper.local_square_order(frame[None], 200, 200, np.array([20.0]))
+        self.assertGreater(res["psi4_local"][0], 0.7)  # random points: 0.44; the domain walls and
+        # the rotated patch's cut edges break some bonds
+        self.assertEqual(res["peaks"][0], len(left) + len(right))
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
