@@ -1127,14 +1127,6 @@ def pattern_summary(run: RunDir, stage: Optional[int] = None) -> dict:
     half = idx[len(idx) // 2:]
     counts = Counter(PATTERN_LABELS.get(int(p), "?") for p in st["pattern"][idx])
     late = Counter(PATTERN_LABELS.get(int(p), "?") for p in st["pattern"][half])
-    # First time after which most of the next 5 frames are not squares (Fig. 3: ~20 cycles).
-    pat = st["pattern"][idx].astype(int)
-    t_lost = nan()
-    for j in range(len(pat) if len(pat) and pat[0] == 2 else 0):  # only when t = 0 had squares
-        w = pat[j:j + 5]
-        if len(w) >= 3 and np.mean(w != 2) > 0.5:
-            t_lost = float(st["cycle"][idx[j]] - st["cycle"][idx[0]])
-            break
     # The local bond order of the peaks, per frame (local_square_order): the measure of Fig. 3's
     # order that a pattern broken into domains does not lose.
     order = {}
@@ -1151,7 +1143,6 @@ def pattern_summary(run: RunDir, stage: Optional[int] = None) -> dict:
     return {"frames": int(len(idx)), "labels": dict(counts), "labels_late": dict(late),
             "order": order, "psi4_local": late_order("psi4_local"),
             "psi6_local": late_order("psi6_local"),
-            "t_not_squares": t_lost,
             "majority_late": late.most_common(1)[0][0] if late else "",
             "psi2": float(np.mean(st["psi2"][half])), "psi4": float(np.mean(st["psi4"][half])),
             "psi6": float(np.mean(st["psi6"][half])),
@@ -1645,6 +1636,41 @@ def plot_fig5(hydro: Dict[str, Dict[str, np.ndarray]], res: dict, path: str,
 
 
 # --- Figs. 3 and 4 (report time) -------------------------------------------------------------
+# Fig. 3's order: the local square order psi4 loc of the peaks (bond_order) between its two
+# references, uncorrelated points (the Rayleigh mean of |the mean of 4 random unit phasors|,
+# sqrt(pi/16) = 0.44) and a perfect lattice (1). A preparation is square-ordered at or above
+# halfway between them; a continuation keeps its preparation's order while it stays above
+# halfway between random and that preparation's own value at t = 0.
+RANDOM_PSI4 = math.sqrt(math.pi / 16)
+ORDERED_PSI4 = (1 + RANDOM_PSI4) / 2
+FIG3_PREPARATION = {"walls-b": "walls-squares", "smoothwalls-b": "smoothwalls-squares"}  # else squares
+
+
+def order_kept(prep: dict, cont: dict) -> dict:
+    """A Fig. 3 continuation against its preparation (both pattern_summary results): ref = the
+    preparation's mean psi4 loc over its last 5 frames (t = 0), late = the continuation's
+    second-half mean, kept = (late - random) / (ref - random), and t_lost = the first frame below
+    halfway, random + (ref - random) / 2, from which on most of the next 5 frames are below too."""
+    y_p = np.asarray((prep.get("order") or {}).get("psi4_local", []), float)
+    y_p = y_p[np.isfinite(y_p)][-5:]
+    ref = float(np.mean(y_p)) if len(y_p) else nan()
+    late = cont.get("psi4_local", nan())
+    res = {"ref": ref, "late": late, "kept": nan(), "t_lost": nan(), "ordered": None}
+    if not (finite(ref) and ref - RANDOM_PSI4 > 0.05 and finite(late)):
+        return res  # no order to keep (or none measured)
+    res["kept"] = (late - RANDOM_PSI4) / (ref - RANDOM_PSI4)
+    res["ordered"] = bool(res["kept"] >= 0.5)
+    o = cont.get("order") or {}
+    y, t = np.asarray(o.get("psi4_local", []), float), o.get("t", [])
+    below = y < RANDOM_PSI4 + 0.5 * (ref - RANDOM_PSI4)
+    for j in range(len(y)):
+        w = below[j:j + 5]
+        if below[j] and len(w) >= 3 and np.mean(w) > 0.5:
+            res["t_lost"] = float(t[j])
+            break
+    return res
+
+
 def report_patterns(digests: Dict[str, dict]) -> dict:
     """Figs. 3 and 4: every case's pattern summary (the friction threshold and the comparisons
     are drawn from them in build_report)."""
@@ -1871,6 +1897,60 @@ def pipeline_wall_text(pipe: "Pipeline", wall: float) -> str:
                 f"({h['wall_s'] / 60:.1f} min); all invocations together "
                 f"{sum(x['wall_s'] for x in hist):.0f} s.")
     return this + "."
+
+
+def fig3_order_section(f: Dict[str, dict], paper_text: Dict[str, str], R: "Report") -> List[str]:
+    """Fig. 3's verdicts from the local square order (order_kept): the table, the comparisons
+    with the paper (squares at t = 0; kept in (a), lost in (b), (c), e0_w = 0.1 and with
+    sidewalls; lost within ~20 cycles in (b), (c)) and the friction threshold of the mu_w scan."""
+    sec = ["", f"Local square order (ψ4 loc; random points {RANDOM_PSI4:.2f}, a perfect lattice 1). "
+           f"A preparation is square-ordered at ψ4 loc ≥ {ORDERED_PSI4:.2f} (halfway); a "
+           "continuation keeps the order when kept = (late − 0.44)/(t = 0 − 0.44) ≥ 0.5, and "
+           "loses it at the first frame below halfway from which on most of the next 5 are below too.", "",
+           "| case | paper | ψ4 loc at t = 0 (its preparation's last 5 frames) | ψ4 loc, 2nd half | "
+           "kept | order lost at | verdict |", "|---|---|---|---|---|---|---|"]
+    verdict = {}
+    for prep in ("squares", "walls-squares", "smoothwalls-squares"):
+        p = f.get(prep)
+        if not p:
+            continue
+        ref = order_kept(p, p)["ref"]
+        ok = finite(ref) and ref >= ORDERED_PSI4
+        sec.append(f"| {prep} | stable squares | {fnum(ref)} | {fnum(p.get('psi4_local', nan()))} | — | — | "
+                   f"{'square-ordered' if ok else 'not square-ordered'} |")
+        R.compare(f"fig3 ({prep}): local square order at t = 0", "stable squares", fnum(ref),
+                  ok if finite(ref) else None, tol=f"ordered: ≥ {ORDERED_PSI4:.2f}")
+    for v in sorted(f):
+        if v.endswith("squares") or not f[v]:
+            continue
+        prep = f.get(FIG3_PREPARATION.get(v, "squares"))
+        k = order_kept(prep or {}, f[v])
+        verdict[v] = k["ordered"]
+        word = {True: "ordered", False: "disordered", None: "n/a"}[k["ordered"]]
+        sec.append(f"| {v} | {paper_text.get(v, '')} | {fnum(k['ref'])} | {fnum(k['late'])} | "
+                   f"{fnum(k['kept'])} | {fnum(k['t_lost'], 0) + 'T' if finite(k['t_lost']) else '—'} | {word} |")
+        expect = {"a": True, "b": False, "c": False, "e0w0.1": False, "walls-b": False,
+                  "smoothwalls-b": False}.get(v)
+        if expect is not None:
+            R.compare(f"fig3 ({v}): the local square order is kept", paper_text.get(v, ""), word,
+                      None if k["ordered"] is None else k["ordered"] == expect, tol="kept ≥ 0.5")
+        if v in ("b", "c"):
+            R.compare(f"fig3 ({v}): cycles until the square order is lost", "≈ 20",
+                      fnum(k["t_lost"], 0), within(k["t_lost"], 20, 0.5), tol="50%",
+                      note="first frame below halfway with most of the next 5 below too")
+    # The friction threshold: the least mu_w (of 0 = case b, the scan, 0.5 = case a) whose
+    # square order is kept.
+    scan = [(0.0, "b")] + [(mu, f"mu{mu}") for mu in FIG3_MU_W] + [(0.5, "a")]
+    if all(verdict.get(v) is not None for _, v in scan):
+        stable = [mu for mu, v in scan if verdict[v]]
+        least = min(stable) if stable else nan()
+        sec += ["", "Friction threshold: the square order is kept at μw = " +
+                (", ".join(f"{mu:g}" for mu in stable) or "none") + " of " +
+                ", ".join(f"{mu:g}" for mu, _ in scan) + "."]
+        R.compare("Fig. 3: least μw at which the squares stay ordered", "> 0.3 (0.4 of this scan)",
+                  fnum(least, 1), finite(least) and 0.3 < least <= 0.4,
+                  note="scan 0, 0.1, 0.2, 0.3, 0.4, 0.5 from the same square pattern")
+    return sec
 
 
 def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs: Dict[str, str],
@@ -2171,32 +2251,12 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
                        f"{lab(p['labels_late'])} | {p['psi2']:.2f} | {p['psi4']:.2f} | {p['psi6']:.2f} | "
                        f"{fnum(p.get('psi4_local', nan()))} | {fnum(p.get('psi6_local', nan()))} | "
                        f"{p['contrast']:.1f} | {p['pattern_wavelength']:.1f} |")
-            expect = {"fig3": {"squares": "squares", "a": "squares", "b": "disordered", "c": "disordered",
-                               **{f"mu{mu}": "squares" if mu > 0.3 else "disordered" for mu in FIG3_MU_W},
-                               "e0w0.1": "disordered", "walls-squares": "squares",
-                               "smoothwalls-squares": "squares", "walls-b": "disordered",
-                               "smoothwalls-b": "disordered"},
-                      "fig4": {"a": "stripes", "b": "stripes"}}[key].get(v)
+            expect = {"fig4": {"a": "stripes", "b": "stripes"}}.get(key, {}).get(v)
             if expect:
                 R.compare(f"{key} ({v}): majority pattern label in the second half",
                           paper_text.get(v, "squares"), p["majority_late"], p["majority_late"] == expect)
-            if key == "fig3" and v in ("b", "c"):
-                R.compare(f"fig3 ({v}): cycles until the squares are lost", "≈ 20",
-                          fnum(p.get("t_not_squares", nan()), 0), within(p.get("t_not_squares", nan()), 20, 0.5),
-                          tol="50%", note="first frame after which most of the next 5 are not squares")
         if key == "fig3":
-            # The friction threshold: the least mu_w (of 0 = case b, the scan, 0.5 = case a) whose
-            # squares survive (majority label "squares" over the second half).
-            scan = [(0.0, f.get("b"))] + [(mu, f.get(f"mu{mu}")) for mu in FIG3_MU_W] + [(0.5, f.get("a"))]
-            if all(p for _, p in scan):
-                stable = [mu for mu, p in scan if p["majority_late"] == "squares"]
-                least = min(stable) if stable else nan()
-                sec += ["", "Friction threshold: squares survive (second-half majority) at μw = " +
-                        (", ".join(f"{mu:g}" for mu in stable) or "none") + " of " +
-                        ", ".join(f"{mu:g}" for mu, _ in scan) + "."]
-                R.compare("Fig. 3: least μw at which the squares stay ordered", "> 0.3 (0.4 of this scan)",
-                          fnum(least, 1), finite(least) and 0.3 < least <= 0.4,
-                          note="scan 0, 0.1, 0.2, 0.3, 0.4, 0.5 from the same square pattern")
+            sec += fig3_order_section(f, paper_text, R)
         osc = (f.get("b") or {}).get("oscillation")
         if osc and finite(osc.get("period_T")):
             sec += ["", f"Fig. 4(b): the dominant mode's position (a quadratic drift removed) "

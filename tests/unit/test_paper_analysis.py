@@ -136,5 +136,28 @@ class LocalBondOrder(unittest.TestCase):
         self.assertEqual(res["peaks"][0], len(left) + len(right))
 
 
+class OrderKept(unittest.TestCase):
+    """Reference: the rule of paper.order_kept worked by hand on made-up order series."""
+
+    def test_lost_and_kept(self):
+        prep = {"order": {"psi4_local": [0.5, 0.6, 0.84, 0.84, 0.84, 0.84, 0.84], "t": list(range(2, 16, 2))}}
+        R = paper.RANDOM_PSI4
+        # halfway between random (0.443) and ref (0.84): 0.642; lost at t = 6 (6, 8, 10 below)
+        lost = {"order": {"psi4_local": [0.8, 0.7, 0.6, 0.5, 0.45, 0.66, 0.44], "t": [2, 4, 6, 8, 10, 12, 14]},
+                "psi4_local": 0.5}
+        k = paper.order_kept(prep, lost)
+        self.assertAlmostEqual(k["ref"], 0.84)
+        self.assertAlmostEqual(k["kept"], (0.5 - R) / (0.84 - R))
+        self.assertEqual((k["ordered"], k["t_lost"]), (False, 6.0))
+        kept = {"order": {"psi4_local": [0.8] * 7, "t": [2, 4, 6, 8, 10, 12, 14]}, "psi4_local": 0.8}
+        k = paper.order_kept(prep, kept)
+        self.assertTrue(k["ordered"])
+        self.assertFalse(paper.finite(k["t_lost"]))
+
+    def test_no_order_to_keep(self):
+        prep = {"order": {"psi4_local": [0.45] * 5, "t": [2, 4, 6, 8, 10]}}
+        self.assertIsNone(paper.order_kept(prep, {"psi4_local": 0.45})["ordered"])
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)
