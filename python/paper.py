@@ -2292,9 +2292,10 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
           "Wall time: the run's own computing time as of its last checkpoint (`wall_s` of its "
           "status.json, summed over the sessions when a run was resumed; the pipeline's "
           "`timings.json` when there is none); collisions/s: all collisions of the time series "
-          "(pair + plate + wall) divided by that wall time.", "",
-          "| run | what | run file and overrides | N | box | H/σ | cycles | state | wall / s | collisions | collisions/s |",
-          "|---|---|---|---|---|---|---|---|---|---|---|")
+          "(pair + plate + wall) divided by that wall time; still to do: the wall time the "
+          "run still needs, as the `--budget` planner estimates it.", "",
+          "| run | what | run file and overrides | N | box | H/σ | cycles | state | wall / s | collisions | collisions/s | still to do / s |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|")
     tot_wall = 0.0
     for r in runs:
         info = results["info"].get(r.name) or {}
@@ -2309,7 +2310,8 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
         R.add(f"| `{r.name}` | {r.what} | `{r.file}` {sets} | {info.get('N', '—')} | "
               f"{fbox(info.get('Lx', nan()))}×{fbox(info.get('Ly', nan()))} | {fnum(info.get('H', nan()))} | "
               f"{info.get('cycles_done', '—')}/{info.get('cycles', '—')} | {states[r.name]} | "
-              f"{fnum(wall, 1)} | {fmt(coll, 3)} | {fmt(rate, 3)} |")
+              f"{fnum(wall, 1)} | {fmt(coll, 3)} | {fmt(rate, 3)} | "
+              f"{'—' if states[r.name] == 'finished' or mode != 'full' else f'{pipe.estimate(r):.0f}'} |")
     R.add("", f"Sum of the runs' wall times: {tot_wall:.0f} s ({tot_wall / 3600:.2f} h of one core "
           f"each, run {pipe.jobs} at a time).", "")
     todo = [r for r in runs if states[r.name] != "finished"]
