@@ -142,8 +142,8 @@ class SkipRules(unittest.TestCase):
         self.assertEqual(paper.recorded_definition(meta)["file"], FILE)
 
 
-class PipelineWithFakeBinary(unittest.TestCase):
-    """One invocation on a new machine: results/ from an earlier session, no run directories."""
+class WithFakeBinary(unittest.TestCase):
+    """A temporary output directory (its results/ inside) and the fake oscillon."""
 
     def setUp(self):
         self.tmp = tempfile.TemporaryDirectory()
@@ -153,6 +153,16 @@ class PipelineWithFakeBinary(unittest.TestCase):
         with open(self.binary, "w") as fh:
             fh.write(FAKE_OSCILLON)
         os.chmod(self.binary, 0o755)
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+
+class PipelineWithFakeBinary(WithFakeBinary):
+    """One invocation on a new machine: results/ from an earlier session, no run directories."""
+
+    def setUp(self):
+        super().setUp()
         R = paper.Run
         self.runs = [
             R("sq", FILE, (), "fig3", "squares"),                   # finished earlier: digest + xz
@@ -175,9 +185,6 @@ class PipelineWithFakeBinary(unittest.TestCase):
         dg["definition"] = {**dg["definition"], "sets": ["plate.mu=0.25"]}
         self.put_digest(dg)
         self.put_digest({**finished_digest(by["partial"]), "state": "stopped"})
-
-    def tearDown(self):
-        self.tmp.cleanup()
 
     def put_digest(self, doc):
         paper.write_digest_files(self.results, doc["name"], doc, {})
@@ -280,18 +287,12 @@ class PipelineWithFakeBinary(unittest.TestCase):
         self.assertIn("no run named 'nope'", err.getvalue())
 
 
-class BudgetPlanner(unittest.TestCase):
+class BudgetPlanner(WithFakeBinary):
     """--budget: longest first, and no run started that would end after the budget (reference:
     the rule stated in paper.py's docstring: estimated wall time + 15% within the budget)."""
 
     def setUp(self):
-        self.tmp = tempfile.TemporaryDirectory()
-        self.out = os.path.join(self.tmp.name, "out")
-        self.results = os.path.join(self.out, "results")
-        self.binary = os.path.join(self.tmp.name, "oscillon")
-        with open(self.binary, "w") as fh:
-            fh.write(FAKE_OSCILLON)
-        os.chmod(self.binary, 0o755)
+        super().setUp()
         self.saved = dict(paper.ESTIMATED_WALL_S)
         paper.ESTIMATED_WALL_S.update({"short": 60.0, "long": 600.0, "huge": 5000.0})
         R = paper.Run
@@ -301,7 +302,7 @@ class BudgetPlanner(unittest.TestCase):
     def tearDown(self):
         paper.ESTIMATED_WALL_S.clear()
         paper.ESTIMATED_WALL_S.update(self.saved)
-        self.tmp.cleanup()
+        super().tearDown()
 
     def execute(self, budget_s):
         pipe = paper.Pipeline("full", self.runs, self.out, self.results, self.binary, 1, budget_s)
