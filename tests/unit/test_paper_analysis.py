@@ -5,19 +5,10 @@
     /usr/bin/python3 tests/unit/test_paper_analysis.py    (exit status 77: numpy/h5py missing)
 """
 import math
-import os
-import sys
 import unittest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.dont_write_bytecode = True
-sys.path.insert(0, os.path.join(ROOT, "python"))
-try:
-    import numpy as np
-    import paper
-except ImportError as exc:  # not Debian's python3: nothing to test with
-    print(f"skipped: {exc}")
-    sys.exit(77)
+from paper_module import paper  # exits 77 without numpy/h5py
+import numpy as np  # noqa: E402
 
 
 def stripes(t, x0, L=100.0, n=50, wavelength=20.0, angle=0.0, noise=0.0, seed=1):

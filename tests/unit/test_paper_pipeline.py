@@ -13,15 +13,7 @@ import tempfile
 import unittest
 from contextlib import redirect_stdout
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.dont_write_bytecode = True
-sys.path.insert(0, os.path.join(ROOT, "python"))
-try:
-    import h5py  # noqa: F401
-    import paper
-except ImportError as exc:  # not Debian's python3: nothing to test with
-    print(f"skipped: {exc}")
-    sys.exit(77)
+from paper_module import paper  # exits 77 without numpy/h5py
 
 # A stand-in for `oscillon run FILE -o DIR -q [--force] [--set KEY=VALUE]...`: writes a finished
 # run directory (no results.h5) and, in argv.json, what it was called with.
