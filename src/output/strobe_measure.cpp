@@ -14,7 +14,9 @@ StrobeGrids strobe_grids(const OutputSpec& out, double Lx, double Ly) {
 
 analysis::PatternInfo classify_column_density(const analysis::Field2D& cd) {
   auto pat = analysis::classify_pattern(cd);
-  if (pat.type == analysis::PatternType::Disordered) {
+  // Only a field in which no mode stands out of the noise: a pattern of several orientations
+  // (a ring of strong modes, e.g. square domains) is disordered however weak it is per cell.
+  if (pat.type == analysis::PatternType::Disordered && pat.contrast < analysis::PatternOptions{}.contrast_min) {
     double sum = 0, sum2 = 0;
     for (double c : cd.data) { sum += c; sum2 += c * c; }
     const double n = static_cast<double>(cd.data.size()), mean = sum / n;

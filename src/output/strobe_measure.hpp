@@ -23,8 +23,10 @@ struct StrobeGrids {
 StrobeGrids strobe_grids(const OutputSpec& out, double Lx, double Ly);
 
 // classify_pattern of a column density, with the post-rule for flat layers: counting noise
-// alone makes a flat layer look disordered, so a "disordered" field whose variance is at most
-// 2 x its mean (Poisson counts) is called flat.
+// alone makes a flat layer look disordered, so a field called disordered because no mode stands
+// out (contrast < contrast_min) whose variance is at most 2 x its mean (Poisson counts) is
+// called flat. One called disordered for its angular order (strong modes all round the ring)
+// stays disordered.
 analysis::PatternInfo classify_column_density(const analysis::Field2D& column_density);
 
 struct StrobeMeasures {
