@@ -106,6 +106,14 @@ class LocalBondOrder(unittest.TestCase):
         pts = np.random.default_rng(5).uniform(0, 200, size=(400, 2))
         self.assertAlmostEqual(paper.bond_order(pts, 200, 200, 4), math.sqrt(math.pi / 16), delta=0.06)
 
+    def test_walled_box(self):
+        # A square lattice that does not fit the box periodically (spacing 23 in 200): with
+        # sidewalls (no images, the points within a spacing of a wall left out) it is perfect;
+        # taken as periodic, the bonds across the box's edges break it.
+        pts = np.array([(5.0 + 23 * i, 5.0 + 23 * j) for i in range(9) for j in range(9)])  # to 189
+        self.assertAlmostEqual(paper.bond_order(pts, 200, 200, 4, margin=23.0), 1.0, places=9)
+        self.assertLess(paper.bond_order(pts, 200, 200, 4), 0.99)
+
     def test_peaks_found_in_a_field(self):
         pts = self.square(angle=0.0)
         found = paper.pattern_peaks(lattice_field(pts), 200, 200, 20.0)
