@@ -250,20 +250,25 @@ def fig4_e03_runs() -> List[Run]:
 
 
 # What each full-mode run costs: seconds of wall time on this 2-core machine with two runs at a
-# time, the --budget planner's input. Measured where the run was made in sessions 3-5 (the Runs
-# table of paper/history/REPORT-2026-12-15.md); the others scaled per cycle from partial runs of that
-# table: fig3-squares, 5,988 s for 73 of its 100 cycles (82 s per cycle of the 181,390-grain
-# layer; its 60-cycle continuations and the walled boxes alike), and fig4-a-e03 (the old
-# two-stage version), 2,584 s for 18 flat cycles at e0 = 0.3 (144 s per cycle; after the switch
-# assumed 120 s per cycle). A finished run's own digest, where there is one, replaces the
-# estimate (Pipeline.estimate).
-FIG3_CYCLE_S, E03_FLAT_CYCLE_S, E03_SWITCHED_CYCLE_S = 82.0, 144.0, 120.0
+# time, the --budget planner's input. A finished run's own digest, where there is one, replaces the
+# estimate (Pipeline.estimate). Where session 6 made the run, its wall time; the 181,390-grain
+# runs from its fig3-squares and fig3-walls-squares, 6,947 s and 6,734 s for 100 cycles (70 s per
+# cycle; the 60-cycle continuations and the walled boxes alike). The runs last made in sessions
+# 3-5 (paper/history/REPORT-2026-12-15.md), on older binaries, at OLD_BINARY of their wall time:
+# the seven runs made on both took 0.33-0.83 of their old wall time in session 6 (fig3-squares
+# 0.83, sec4c-b-frictional 0.78, the others 0.33-0.63), so 0.8 errs on the long side. The e0 = 0.3
+# chain from fig4-a-e03's old partial run: 2,584 s for 18 flat cycles (144 s per cycle; after the
+# switch assumed 120 s per cycle).
+OLD_BINARY = 0.8
+FIG3_CYCLE_S = 70.0
+E03_FLAT_CYCLE_S, E03_SWITCHED_CYCLE_S = OLD_BINARY * 144.0, OLD_BINARY * 120.0
 ESTIMATED_WALL_S = {
-    "fig5-frictional": 295, "fig5-frictionless": 181, "fig2": 811,
-    "fig1-frictional": 2064, "fig1-frictionless": 2412,
-    "sec4c-a-frictional": 3000, "sec4c-a-frictionless": 750, "sec4c-a-frictionless-e05": 1178,
-    "sec4c-b-frictional": 693, "sec4c-b-frictionless": 500, "sec4c-b-frictionless-e05": 905,
-    "fig4-a": 6962, "fig4-b": 2910, "fig4-c": 3414,
+    "fig5-frictional": 61, "fig5-frictionless": 31, "fig2": 264,
+    "fig1-frictional": 1179, "fig1-frictionless": 998,
+    "sec4c-a-frictionless": 444, "sec4c-a-frictionless-e05": 732,
+    "sec4c-b-frictional": 543, "sec4c-b-frictionless": 272, "sec4c-b-frictionless-e05": 392,
+    **{n: OLD_BINARY * s for n, s in (("sec4c-a-frictional", 3000), ("fig4-a", 6962),
+                                      ("fig4-b", 2910), ("fig4-c", 3414))},
     **{n: 100 * FIG3_CYCLE_S for n in ("fig3-squares", "fig3-walls-squares", "fig3-smoothwalls-squares")},
     **{n: 60 * FIG3_CYCLE_S for n in ("fig3-a", "fig3-b", "fig3-c", "fig3-e01", "fig3-walls-b",
                                       "fig3-smoothwalls-b", *(f"fig3-mu{mu}" for mu in FIG3_MU_W))},
@@ -1240,6 +1245,21 @@ def dominant_mode_track(cd: np.ndarray, Lx: float, Ly: float) -> dict:
             "x": -np.unwrap(np.angle(F[:, ky, kx])) / k}
 
 
+def pattern_wavelength(stages: Sequence[Tuple[float, bool]]) -> Optional[dict]:
+    """The pattern's wavelength from per-stage mean wavelengths (λ, patterned?): the median over
+    the patterned stages, robust to the few in which a long-wave deformation of the whole layer
+    (m = 1, 2 in the quasi-2D box) is the most intense mode in some frames and drags that stage's
+    mean to several times the pattern's λ; their count (λ ≥ 1.5 × the median) and the range of
+    the others are reported with it. None without patterned stages."""
+    lam = np.array([l for l, patterned in stages if patterned and finite(l)], dtype=float)
+    if lam.size == 0:
+        return None
+    med = float(np.median(lam))
+    core = lam[lam < 1.5 * med]
+    return {"median": med, "n": int(lam.size), "n_long": int(lam.size - core.size),
+            "low": float(core.min()), "high": float(core.max()), "mean": float(lam.mean())}
+
+
 def oscillation_period(t: np.ndarray, x: np.ndarray) -> dict:
     """The period of an oscillation of x(t) about a slow drift: for each trial period between 4
     sampling intervals and 2/3 of the window (at least 1.5 periods observed), the least-squares
@@ -2049,12 +2069,22 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
             else:
                 R.compare(f"Γ_c {label}", ptxt, "not measured", None,
                           note="no Γ with and without a pattern in the run")
-        lam = [r["lam"] for b in (fr, fl) if b for r in b["rows"] if r["amp"] > b["threshold"]]
-        if lam:
-            R.compare("wavelength of the pattern at f* = 0.3", "≈ 20σ",
-                      f"{np.mean(lam):.1f}σ (mean over the patterned stages)",
-                      within(float(np.mean(lam)), 20.0, 0.15), tol="15%",
-                      note="discrete: L_x/m in the quasi-2D box")
+        lam = {v: pattern_wavelength([(r["lam"], r["amp"] > b["threshold"]) for r in b["rows"]])
+               for v, b in (("frictional", fr), ("frictionless", fl)) if b}
+
+        def lam_text(w):
+            return (f"{w['median']:.1f}σ (median of {w['n']} patterned stages, range "
+                    f"{w['low']:.1f}–{w['high']:.1f}σ" +
+                    (f", and {w['n_long']} dominated by a mode ≥ 1.5 λ in some frames)" if w["n_long"]
+                     else ")"))
+        if lam.get("frictional"):
+            other = (f"; frictionless: {lam_text(lam['frictionless'])}, which the paper does not give"
+                     if lam.get("frictionless") else "")
+            R.compare("wavelength of the pattern at f* = 0.3 (frictional)", "≈ 20σ",
+                      lam_text(lam["frictional"]) + other,
+                      within(lam["frictional"]["median"], 20.0, 0.15), tol="15%",
+                      note="discrete: L_x/m in the quasi-2D box; a stage's λ is the mean of its "
+                           "frames' dominant modes")
         if finite(f1["ratio"]):
             R.compare("Γ_c(frictionless) / Γ_c(frictional)", "≈ 0.7", fmt(f1["ratio"], 3, f1["ratio_err"]),
                       within(f1["ratio"], 0.7, 0.07, f1["ratio_err"]), tol="0.05 + 2×unc")

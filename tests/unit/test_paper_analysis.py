@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Unit tests of python/paper.py's analysis functions on synthetic data with known answers
-(ctest unit_test_paper_analysis): the period of Fig. 4(b)'s oscillating stripes.
+(ctest unit_test_paper_analysis): the period of Fig. 4(b)'s oscillating stripes, the local
+square order of Fig. 3, the pattern wavelength of Fig. 1.
 
     /usr/bin/python3 tests/unit/test_paper_analysis.py    (exit status 77: numpy/h5py missing)
 """
@@ -156,6 +157,24 @@ class OrderKept(unittest.TestCase):
     def test_no_order_to_keep(self):
         prep = {"order": {"psi4_local": [0.45] * 5, "t": [2, 4, 6, 8, 10]}}
         self.assertIsNone(paper.order_kept(prep, {"psi4_local": 0.45})["ordered"])
+
+
+class PatternWavelength(unittest.TestCase):
+    """Reference: hand-counted medians of Fig. 1-like stage tables (λ per stage, patterned?)."""
+
+    def test_long_wave_stages_do_not_drag_the_estimate(self):
+        # 8 stages at 20-25 sigma, 3 in which an m = 1 or 2 deformation won some frames
+        stages = [(20.0, True)] * 4 + [(22.2, True)] * 2 + [(25.0, True)] * 2 + \
+                 [(129.2, True), (44.0, True), (44.6, True)] + [(60.0, False)] * 5
+        res = paper.pattern_wavelength(stages)
+        self.assertEqual(res["n"], 11)
+        self.assertAlmostEqual(res["median"], 22.2)
+        self.assertEqual(res["n_long"], 3)
+        self.assertEqual((res["low"], res["high"]), (20.0, 25.0))
+        self.assertGreater(res["mean"], 30.0)  # what the plain mean would have reported
+
+    def test_no_patterned_stage(self):
+        self.assertIsNone(paper.pattern_wavelength([(30.0, False), (float("nan"), True)]))
 
 
 if __name__ == "__main__":
