@@ -1007,6 +1007,42 @@ def wander(profile: np.ndarray, Lx: float) -> dict:
             "mode_amp": float(np.mean(np.abs(F[:, m])) * 2 / nx)}
 
 
+def local_wander(profile: np.ndarray, Lx: float, m: int, window: int = 25,
+                 band: float = 0.5) -> dict:
+    """How far the peaks of a 1D pattern move about their own average locations, in the frame
+    that moves with the pattern as a whole: Fig. 2's "the peaks fluctuate around the average
+    locations". Each frame's profile is demodulated about its dominant mode m (the modes within
+    m(1 +- band), a resolution of about two wavelengths for band = 1/2): the phase of the local
+    complex amplitude, less the frame's mean phase (the translation of the whole pattern, which
+    a frictionless layer in a periodic box makes steadily: its conserved horizontal momentum), is
+    a local displacement u(x', t) = -phase / k at positions x' of the co-moving frame. Over
+    windows of `window` frames, rms over x' and t of u about its window mean at x'. Returns the
+    per-window values, their mean and the sd among windows (nan for one window)."""
+    profile = np.asarray(profile, dtype=float)
+    n, nx = profile.shape
+    if n < window or m <= 0:
+        return {}
+    k = 2 * math.pi * m / Lx
+    x = (np.arange(nx) + 0.5) * Lx / nx
+    F = np.fft.rfft(profile - profile.mean(axis=1, keepdims=True), axis=1)
+    keep = np.zeros(F.shape[1])
+    keep[int(math.ceil(m * (1 - band))):int(math.floor(m * (1 + band))) + 1] = 2.0
+    z = np.fft.ifft(np.pad(F * keep, ((0, 0), (0, nx - F.shape[1]))), axis=1)
+    c = z * np.exp(-1j * k * x)[None, :]          # local amplitude; its phase: local shift
+    g = np.angle(c.mean(axis=1))                  # the whole pattern's phase, frame by frame
+    X = -np.concatenate([[0.0], np.cumsum((np.diff(g) + math.pi) % (2 * math.pi) - math.pi)]) / k
+    rel = c * np.exp(-1j * g)[:, None]
+    u = np.empty((n, nx))
+    for t in range(n):  # sample at x' + X(t): the co-moving frame (interpolating cos and sin)
+        xs = (x + X[t]) % Lx
+        u[t] = -np.arctan2(np.interp(xs, x, rel[t].imag / np.maximum(np.abs(rel[t]), 1e-300), period=Lx),
+                           np.interp(xs, x, rel[t].real / np.maximum(np.abs(rel[t]), 1e-300), period=Lx)) / k
+    rms = [float(np.sqrt(np.mean((w - w.mean(axis=0)) ** 2)))
+           for w in (u[s:s + window] for s in range(0, n - window + 1, window))]
+    return {"window": window, "band": band, "rms": rms, "mean": float(np.mean(rms)),
+            "sd": float(np.std(rms, ddof=1)) if len(rms) > 1 else nan()}
+
+
 def fig2_frames(stage: np.ndarray, first: int, second: int) -> Tuple[np.ndarray, np.ndarray]:
     """Fig. 2's frames (indices into the strobed frames) before the switch (the second half of
     the frictional stage: the pattern has formed) and after it (the frictionless stage without
@@ -1493,6 +1529,26 @@ def plot_fig1(res: dict, path: str) -> bool:
 
 
 # --- Fig. 2 (report time) --------------------------------------------------------------------
+def fig2_local_wander(dg: dict, arrays: Dict[str, np.ndarray], res: dict) -> dict:
+    """local_wander before and after the switch, from the digest's strobe/profile, about the
+    dominant mode of the frames before it; and their ratio, with the sd among the windows after
+    the switch as the uncertainty of one window on both sides."""
+    if "strobe/profile" not in arrays or not res.get("before"):
+        return {}
+    frames = fig2_frames(arrays["strobe/stage"].astype(int), dg["stages"][0]["index"],
+                         dg["stages"][1]["index"])
+    profile = arrays["strobe/profile"].astype(float)
+    out = {key: local_wander(profile[idx], float(dg["Lx"]), int(res["before"]["m"]))
+           for key, idx in zip(("before", "after"), frames)}
+    b, a = out["before"], out["after"]
+    if b and a and b["mean"] > 0:
+        sd = a["sd"] if finite(a["sd"]) else nan()
+        out["ratio"] = a["mean"] / b["mean"]
+        out["ratio_err"] = out["ratio"] * math.hypot(sd / math.sqrt(len(b["rms"])) / b["mean"],
+                                                     sd / math.sqrt(len(a["rms"])) / a["mean"])
+    return out
+
+
 def plot_fig2(dg: dict, arrays: Dict[str, np.ndarray], res: dict, path: str) -> bool:
     """The space-time diagram from the digest's strobe/profile, with the peak positions of the
     digest's analysis (res)."""
@@ -1816,7 +1872,10 @@ def analyse(runs: List[Run], digests: Dict[str, dict], results_dir: str,
             figs["fig1"] = p
 
     def do_fig2(dg):
-        results["fig2"] = dg["fig2"]["analysis"]
+        results["fig2"] = dict(dg["fig2"]["analysis"] or {})
+        if results["fig2"]:
+            results["fig2"]["local"] = fig2_local_wander(dg["fig2"], arrays(dg["fig2"]),
+                                                         results["fig2"])
         p = os.path.join(fig_dir, "fig2_spacetime.png")
         if results["fig2"] and plot_fig2(dg["fig2"], arrays(dg["fig2"]), results["fig2"], p):
             figs["fig2"] = p
@@ -2128,8 +2187,9 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
                 "at the switch is conserved and the whole layer, pattern included, translates at "
                 "constant speed (checked in a quick run: mean v_x = −0.0345√(gσ) from the switch on, "
                 "exactly the −0.46σ per frame of the measured mean step); the sd of the steps is "
-                "the wander with that drift removed, and the paper's statement (peaks fluctuate "
-                "around their average locations) is judged on it.", "",
+                "the wander with that drift removed. Both are the whole pattern's motion; the "
+                "paper's statement (the peaks fluctuate around their average locations) is "
+                "judged on the peaks' own displacements, below the table.", "",
                 "| | frames | mode m (λ/σ) | rms step / σ per frame | mean step (drift) / σ | sd of the steps (drift removed) / σ | rms deviation of the position / σ | envelope amplitude / σ |",
                 "|---|---|---|---|---|---|---|---|"]
         for key, w in (("before (frictional)", b), ("after (frictionless, e0 = 0.5)", a)):
@@ -2138,19 +2198,44 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
                            f"{w['rms_step']:.3f} ± {w['rms_step_err']:.3f} | {w['mean_step']:+.3f} | "
                            f"{w['sd_step']:.3f} ± {w['sd_step_err']:.3f} | {w['rms_dev']:.2f} | {w.get('env_amp', nan()):.2f} ± {w.get('env_amp_std', nan()):.2f} |")
         sec.append("")
+        loc = f2.get("local") or {}
+        if loc.get("before") and loc.get("after"):
+            lb, la = loc["before"], loc["after"]
+            sec += [f"Peaks about their own average locations (`local_wander`): each frame's "
+                    f"profile is demodulated about mode m (modes m/2 to 3m/2, a resolution of about "
+                    f"two wavelengths); the phase of the local amplitude less the frame's mean phase "
+                    f"(the whole pattern's translation) is a local displacement of the peaks, taken "
+                    f"in the frame that moves with the pattern; its rms about its mean at each "
+                    f"place, over windows of {lb['window']} f/2 frames ({2 * lb['window']} T). "
+                    f"Before: {', '.join(f'{v:.3f}' for v in lb['rms'])}σ; after: "
+                    f"{', '.join(f'{v:.3f}' for v in la['rms'])}σ (mean {la['mean']:.3f}σ, sd "
+                    f"{la['sd']:.3f}σ among windows).", ""]
+        if finite(loc.get("ratio")):
+            R.compare("peaks fluctuate about their average locations: after / before friction "
+                      "removal", "> 1 (more without friction)",
+                      f"{fmt(loc['ratio'], 3, loc['ratio_err'])} ({la['mean']:.3f}σ vs "
+                      f"{lb['mean']:.3f}σ per {2 * lb['window']} T, in the frame moving with the "
+                      f"pattern)",
+                      True if loc["ratio"] - loc["ratio_err"] > 1 else
+                      False if loc["ratio"] + loc["ratio_err"] < 1 else None,
+                      tol="beyond 1 standard error",
+                      note=f"{abs(loc['ratio'] - 1) / loc['ratio_err']:.1f} standard errors from 1; "
+                           "uncertainty: the sd among the windows after the switch, for every "
+                           "window; the whole pattern's steady translation removed")
         if finite(f2.get("ratio")):
             sd_ratio = a["sd_step"] / b["sd_step"] if b.get("sd_step", 0) > 0 else nan()
             drift = abs(a["mean_step"]) > 0.5 * a["rms_step"]
-            R.compare("peak wander after / before friction removal (per f/2 frame)",
-                      "> 1 (peaks fluctuate more around their average locations without friction)",
+            R.compare("whole-pattern step per f/2 frame: after / before friction removal",
+                      "(not stated)",
                       f"rms step {fmt(f2['ratio'], 3, f2['ratio_err'])} ({fmt(a['rms_step'], 3)}σ vs "
                       f"{fmt(b['rms_step'], 3)}σ); drift removed (sd of the steps): "
                       f"{fmt(sd_ratio, 3)} ({fmt(a['sd_step'], 3)}σ vs {fmt(b['sd_step'], 3)}σ)",
-                      (sd_ratio > 1) if finite(sd_ratio) else (f2["ratio"] > 1),
-                      note=("judged on the drift-removed fluctuation; the frictionless layer "
-                            f"drifts steadily (mean step {a['mean_step']:+.2f}σ per frame: its "
-                            "conserved horizontal momentum)") if drift
-                      else "judged on the drift-removed fluctuation")
+                      None,
+                      note=("the phase of the mode over the whole box: the pattern's translation, "
+                            "not its peaks' fluctuation; the frictionless layer drifts steadily "
+                            f"(mean step {a['mean_step']:+.2f}σ per frame: its conserved "
+                            "horizontal momentum)") if drift
+                      else "the phase of the mode over the whole box: the pattern's translation")
         if b.get("env_amp") and a.get("env_amp"):
             ra = a["env_amp"] / b["env_amp"]
             R.compare("amplitude and wavelength kept nearly the same after the switch",

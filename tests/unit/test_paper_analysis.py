@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Unit tests of python/paper.py's analysis functions on synthetic data with known answers
 (ctest unit_test_paper_analysis): the period of Fig. 4(b)'s oscillating stripes, the local
-square order of Fig. 3, the pattern wavelength of Fig. 1.
+square order of Fig. 3, the pattern wavelength of Fig. 1, the peaks' wander of Fig. 2.
 
     /usr/bin/python3 tests/unit/test_paper_analysis.py    (exit status 77: numpy/h5py missing)
 """
@@ -175,6 +175,45 @@ class PatternWavelength(unittest.TestCase):
 
     def test_no_patterned_stage(self):
         self.assertIsNone(paper.pattern_wavelength([(30.0, False), (float("nan"), True)]))
+
+
+def peaks_1d(n_frames, jitter, drift=0.0, static=0.0, L=200.0, nx=200, wavelength=20.0, seed=4):
+    """Frames of a 1D profile of Gaussian peaks (width 3 sigma) at j * wavelength + static_j +
+    drift * t + jitter_j(t): static_j a fixed distortion, jitter_j(t) independent normal draws."""
+    rng = np.random.default_rng(seed)
+    npk = int(round(L / wavelength))
+    x = (np.arange(nx) + 0.5) * L / nx
+    base = np.arange(npk) * wavelength + static * rng.standard_normal(npk)
+    xi = rng.standard_normal((n_frames, npk))
+    frames = []
+    for t in range(n_frames):
+        pos = base + drift * t + jitter * xi[t]
+        d = (x[None, :] - pos[:, None] + L / 2) % L - L / 2
+        frames.append(2 + np.exp(-0.5 * (d / 3.0) ** 2).sum(axis=0))
+    return np.array(frames)
+
+
+class LocalWander(unittest.TestCase):
+    """Reference: peaks with a known, hand-set jitter about their own places (Fig. 2's measure):
+    none gives zero whatever the pattern's distortion and steady drift; the measure scales with
+    the jitter and does not see the drift."""
+
+    def test_static_distortion_and_drift_are_not_wander(self):
+        res = paper.local_wander(peaks_1d(50, jitter=0.0, drift=0.45, static=1.5), 200.0, 10)
+        self.assertEqual(len(res["rms"]), 2)
+        self.assertLess(res["mean"], 0.03)
+
+    def test_scales_with_the_jitter_and_ignores_the_drift(self):
+        small = paper.local_wander(peaks_1d(50, jitter=0.4), 200.0, 10)["mean"]
+        large = paper.local_wander(peaks_1d(50, jitter=0.8), 200.0, 10)["mean"]
+        moving = paper.local_wander(peaks_1d(50, jitter=0.4, drift=0.45), 200.0, 10)["mean"]
+        # a band of +-m/2 averages a peak's displacement with its neighbours': below the jitter
+        self.assertTrue(0.6 * 0.4 < small < 0.4, small)
+        self.assertAlmostEqual(large / small, 2.0, delta=0.15)
+        self.assertAlmostEqual(moving / small, 1.0, delta=0.05)
+
+    def test_too_few_frames(self):
+        self.assertEqual(paper.local_wander(peaks_1d(10, jitter=0.4), 200.0, 10), {})
 
 
 if __name__ == "__main__":
