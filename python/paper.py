@@ -60,6 +60,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import textwrap
 import time
 import traceback
 from collections import Counter
@@ -148,6 +149,14 @@ def quick_runs() -> List[Run]:
         *sec4c_runs(q + "quick-sec4c.toml"),
         Run("fig5-frictionless", q + "quick-fig5.toml", FRICTIONLESS, "fig5", "frictionless",
             what="Fig. 5(a): 20x20, 3,938 grains, H = 10, e0 = 0.9, frictionless, 10 + 20 cycles"),
+        # Figs. 3 and 4 reduced: their chain (a stored final state and a continuation) and their
+        # analyses run, not their physics (the boxes are too small and the runs too short).
+        Run("fig3-squares", q + "quick-fig3-squares.toml", (), "fig3", "squares",
+            what="Fig. 3, t < 0: 40x40, 7,256 frictional grains, Gamma 3, f* 0.27, 20 cycles"),
+        Run("fig3-b", q + "quick-fig3-continue.toml", ("plate.mu=0",), "fig3", "b",
+            start_from="fig3-squares", what="Fig. 3(b): plate friction removed, 10 cycles"),
+        Run("fig4-b", q + "quick-fig4.toml", (), "fig4", "b",
+            what="Fig. 4(b): 30x30, 5,895 frictionless grains, flat 4 cycles -> Gamma 3, f* 0.44, 36 cycles"),
     ]
 
 
@@ -1353,9 +1362,13 @@ def stripe_oscillation(run: RunDir, stage: int) -> dict:
 # The strobed frames that Figs. 3 and 4 show, the only column densities a digest keeps:
 # (role, variant) -> (stage: 0 the first, -1 the last; cycles after the stage's start, a
 # negative one counted back from its end).
-SNAPSHOTS = {("fig3", "squares"): (0, (20, 50, -2)),
-             **{("fig3", v): (-1, (0, 10, 20, 40, -2)) for v in "abc"},
-             **{("fig4", v): (-1, (0, 20, 60, 100, 160, 198)) for v in "abc"}}
+FIG3_PREPARATIONS = ("squares", "walls-squares", "smoothwalls-squares")
+FIG3_CONTINUATIONS = ("a", "b", "c", *(f"mu{mu}" for mu in FIG3_MU_W), "e0w0.1", "walls-b",
+                      "smoothwalls-b")
+SNAPSHOTS = {**{("fig3", v): (0, (20, 50, -2)) for v in FIG3_PREPARATIONS},
+             **{("fig3", v): (-1, (0, 10, 20, 40, -2)) for v in FIG3_CONTINUATIONS},
+             **{("fig4", v): (-1, (0, 20, 60, 100, 160, 198)) for v in "abc"},
+             **{("fig4", f"{v}-e03"): (-1, (0, 10, 20, 40, -2)) for v in "abc"}}
 
 
 def snapshot_arrays(run: RunDir, spec: Optional[Tuple[int, Sequence[int]]]) -> Dict[str, np.ndarray]:
@@ -1793,9 +1806,11 @@ def plot_order(digests: Dict[str, dict], path: str, title: str) -> bool:
     return True
 
 
-def snapshot_grid(rows: List[Tuple[str, dict, Dict[str, np.ndarray]]], path: str, title: str) -> bool:
+def snapshot_grid(rows: List[Tuple[str, dict, Dict[str, np.ndarray]]], path: str, title: str,
+                  local_order: bool = False) -> bool:
     """rows: (label, digest, the arrays of its digest.h5): one row of panels per run, one panel
-    per frame of its snapshots/*."""
+    per frame of its snapshots/*, titled with its time and its pattern label and global psi4, or
+    (local_order) with the local square order of its peaks where the digest has it."""
     rows = [r for r in rows if "snapshots/column_density" in r[2]]
     if not rows:
         return False
@@ -1805,6 +1820,8 @@ def snapshot_grid(rows: List[Tuple[str, dict, Dict[str, np.ndarray]]], path: str
     for i, (label, dg, a) in enumerate(rows):
         Lx, Ly = float(dg["Lx"]), float(dg["Ly"])
         n = len(a["snapshots/t"])
+        order = (dg.get("analysis") or {}).get("order") or {}
+        local = dict(zip(order.get("t", []), order.get("psi4_local", [])))
         for j in range(ncol):
             ax = axes[i, j]
             ax.set_xticks([])
@@ -1814,12 +1831,17 @@ def snapshot_grid(rows: List[Tuple[str, dict, Dict[str, np.ndarray]]], path: str
                 continue
             ax.imshow(a["snapshots/column_density"][j].astype(float), cmap="gray", origin="lower",
                       extent=[0, Lx, 0, Ly], interpolation="nearest")
-            lab = PATTERN_LABELS.get(int(a["snapshots/pattern"][j]), "?")
-            ax.set_title(f"t = {int(a['snapshots/t'][j])}T\n[{lab}, psi4 "
-                         f"{float(a['snapshots/psi4'][j]):.2f}]", fontsize=7)
+            t = int(a["snapshots/t"][j])
+            loc = local.get(t) if local_order else None
+            if loc is not None and finite(loc):  # Fig. 3's measure (the label is the global one)
+                ax.set_title(f"t = {t}T\n[local square order {loc:.2f}]", fontsize=7)
+            else:
+                lab = PATTERN_LABELS.get(int(a["snapshots/pattern"][j]), "?")
+                ax.set_title(f"t = {t}T\n[{lab}, psi4 {float(a['snapshots/psi4'][j]):.2f}]",
+                             fontsize=7)
             if j == 0:
                 ax.set_ylabel(label, fontsize=8)
-    fig.suptitle(title, fontsize=9)
+    fig.suptitle("\n".join(textwrap.wrap(title, 26 * ncol)), fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
@@ -1894,14 +1916,31 @@ def analyse(runs: List[Run], digests: Dict[str, dict], results_dir: str,
         for p in w:
             figs["fig5" if p.endswith("hydro.png") else "fig5_rate"] = p
 
+    def grid(dg, key, file, title, cases):
+        rows = [(label, dg[v], arrays(dg[v])) for v, label in cases if v in dg]
+        p = os.path.join(fig_dir, file)
+        if snapshot_grid(rows, p, title, local_order=key.startswith("fig3")):
+            figs[key] = p
+
+    def box(key, dg):  # the system of a figure's runs, for its heading
+        sizes = sorted({(d["N"], d["Lx"], d["Ly"]) for d in dg.values() if d.get("N")})
+        results.setdefault("boxes", {})[key] = "; ".join(
+            f"{n:,} grains in {lx:g}σ × {ly:g}σ" for n, lx, ly in sizes)
+
     def do_fig3(dg):
         results["fig3"] = report_patterns(dg)
-        rows = [(label, dg[v], arrays(dg[v])) for v, label in
-                (("squares", "t < 0: squares"), ("a", "(a)"), ("b", "(b)"), ("c", "(c)")) if v in dg]
-        p = os.path.join(fig_dir, "fig3_column_density.png")
-        if snapshot_grid(rows, p, "Fig. 3: column density (white = more grains); t = 0: (b) mu_w = 0, "
-                         "(c) mu_w = 0 and e0_w = 0.5, (a) unchanged"):
-            figs["fig3"] = p
+        box("fig3", dg)
+        grid(dg, "fig3", "fig3_column_density.png", "Fig. 3: column density (white = more grains); "
+             "t = 0: (b) mu_w = 0, (c) mu_w = 0 and e0_w = 0.5, (a) unchanged",
+             (("squares", "t < 0: squares"), ("a", "(a)"), ("b", "(b)"), ("c", "(c)")))
+        grid(dg, "fig3_threshold", "fig3_threshold.png", "Fig. 3 text: the plate's friction mu_w "
+             "lowered at t = 0 (e0_w = 0.7; last row mu_w = 0, e0_w = 0.1)",
+             [(f"mu{mu}", f"mu_w = {mu}") for mu in FIG3_MU_W] + [("e0w0.1", "e0_w = 0.1")])
+        grid(dg, "fig3_sidewalls", "fig3_sidewalls.png", "Fig. 3 text: rigid sidewalls, squares "
+             "grown (t < 0), then mu_w = 0 at t = 0",
+             (("walls-squares", "frictional walls\nt < 0"), ("walls-b", "frictional walls\nmu_w = 0"),
+              ("smoothwalls-squares", "frictionless walls\nt < 0"),
+              ("smoothwalls-b", "frictionless walls\nmu_w = 0")))
         p = os.path.join(fig_dir, "fig3_order.png")
         if plot_order(dg, p, "Fig. 3: local square order of the pattern's peaks (1: every peak "
                       "has four neighbours at right angles)"):
@@ -1909,10 +1948,12 @@ def analyse(runs: List[Run], digests: Dict[str, dict], results_dir: str,
 
     def do_fig4(dg):
         results["fig4"] = report_patterns(dg)
-        rows = [(f"({v})", dg[v], arrays(dg[v])) for v in "abc" if v in dg]
-        p = os.path.join(fig_dir, "fig4_column_density.png")
-        if snapshot_grid(rows, p, "Fig. 4: frictionless grains, column density after the switch at t = 0"):
-            figs["fig4"] = p
+        box("fig4", dg)
+        grid(dg, "fig4", "fig4_column_density.png",
+             "Fig. 4: frictionless grains, column density after the switch at t = 0",
+             [(v, f"({v})") for v in "abc"])
+        grid(dg, "fig4_e03", "fig4_e03.png", "Fig. 4 with e0 = 0.3 for grains and plate, after "
+             "the switch at t = 0", [(f"{v}-e03", f"({v}) e0 = 0.3") for v in "abc"])
 
     for name, fn in (("fig1", do_fig1), ("fig2", do_fig2), ("sec4c", do_sec4c), ("fig5", do_fig5),
                      ("fig3", do_fig3), ("fig4", do_fig4)):
@@ -2338,11 +2379,11 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
                           fr["nu_max"] > fl["nu_max"] and fr["thickness"] < fl["thickness"])
     # ---------------- Figs. 3, 4
     for key, label, paper_text in (
-            ("fig3", "Fig. 3 — square pattern, plate friction removed (181,390 grains)",
+            ("fig3", "Fig. 3 — square pattern, plate friction removed",
              {"a": "squares persist", "b": "disordered within ~20 cycles", "c": "disordered",
               **{f"mu{mu}": "squares" if mu > 0.3 else "disordered" for mu in FIG3_MU_W},
               "e0w0.1": "disordered", "walls-b": "disordered", "smoothwalls-b": "disordered"}),
-            ("fig4", "Fig. 4 — frictionless grains in 100σ × 100σ (65,500 grains)",
+            ("fig4", "Fig. 4 — frictionless grains, switched from a flat layer",
              {"a": "unstable stripelike structure", "b": "stripes, oscillating (period ≈ 40T)",
               "c": "irregularly moving peaks, sometimes stripelike or cellular",
               "flat-e03": "flat (Γ = 2: the start of the e0 = 0.3 runs)",
@@ -2351,11 +2392,13 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
         f = results.get(key)
         if not f:
             continue
-        sec += [f"## {label}", ""]
+        boxes = results.get("boxes", {}).get(key)
+        sec += [f"## {label}" + (f" ({boxes})" if boxes else ""), ""]
         if key in figs:
             sec += [f"![{key}]({rel(figs[key])})", ""]
-        if f"{key}_order" in figs:
-            sec += [f"![{key} order]({rel(figs[key + '_order'])})", ""]
+        for extra in ("threshold", "sidewalls", "e03", "order"):
+            if f"{key}_{extra}" in figs:
+                sec += [f"![{key} {extra}]({rel(figs[f'{key}_{extra}'])})", ""]
         sec += ["Pattern labels of the f/2-strobed column density (`strobe/pattern`; counts over "
                 "the stage after t = 0, and over its second half), mean ψ2, ψ4, ψ6 and contrast "
                 "over the second half. ψ2, ψ4, ψ6 are global: the angular order of the power "
