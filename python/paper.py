@@ -4,7 +4,7 @@ formation in oscillated granular layers", Phys. Rev. E 69, 031301 (2004).
 
     /usr/bin/python3 python/paper.py full  [-j 2] [--out DIR] [--results DIR] [--binary build/oscillon]
                                            [--no-run] [--only NAME,...] [--redo NAME,...]
-                                           [--budget MINUTES]
+                                           [--budget MINUTES [--fill]]
     /usr/bin/python3 python/paper.py quick [same options]
 
 (`make paper` / `make paper-quick`.) Each mode is a list of runs (name, run file under paper/runs/
@@ -38,6 +38,10 @@ kept in <out>/timings.json; its log (stdout + stderr) in <out>/logs/.
 --budget MINUTES plans for a session that ends: the runs go longest first, and a run is started
 only if its estimated wall time (ESTIMATED_WALL_S, or the wall time of its own finished digest)
 plus 15% ends within MINUTES of the start; the others are "deferred" to the next invocation.
+With --fill, a core that no fitting run can use runs a deferred one anyway (one begun on this
+machine first, then the longest) and stops it, resumable, at its next cycle boundary when the
+budget ends or when a fitting run needs the core: where the machine (and paper/out/) is kept
+until the next invocation, nothing of a core's time is lost.
 
 Exit status: 0 all runs finished (and, in quick mode, every asserted fact holds); 1 a run failed
 or could not start, or an error; 3 interrupted (resumable); 4 quick mode: a fact failed.
@@ -257,6 +261,10 @@ def fig4_e03_runs() -> List[Run]:
             what="Fig. 4(c) with e0 = 0.3: switched to Gamma 4.0, f* = 0.38, 60 cycles"),
     ]
 
+
+# --fill: no filler is started in the last minutes of the budget (a 181,390-grain run needs about
+# one to load its state and a cycle, 70 s, before it can stop at a cycle boundary).
+FILL_MIN_S = 300.0
 
 # What each full-mode run costs: seconds of wall time on this 2-core machine with two runs at a
 # time, the --budget planner's input. A finished run's own digest, where there is one, replaces the
@@ -540,10 +548,15 @@ def last_error_line(path: str) -> str:
 
 class Pipeline:
     def __init__(self, mode: str, runs: List[Run], out: str, results: str, binary: str, jobs: int,
-                 budget_s: Optional[float] = None):
+                 budget_s: Optional[float] = None, fill: bool = False):
         self.mode, self.runs, self.out, self.binary, self.jobs = mode, runs, out, binary, jobs
         # --budget: no run is started that would not end before this instant (time.monotonic)
         self.deadline = None if budget_s is None else time.monotonic() + budget_s
+        # --fill: a core that nothing fitting the budget can use runs one of the runs that do
+        # not fit ("fillers"), stopped (resumable) at the deadline or when a fitting run needs
+        # its core: on a machine that is kept, the next invocation continues it.
+        self.fill = fill and self.deadline is not None
+        self.fillers: Dict[str, bool] = {}  # running fillers -> signalled to stop
         self.results = results
         self.by_name = {r.name: r for r in runs}
         self.dependents = {r.start_from for r in runs if r.start_from}  # runs others start from
@@ -720,6 +733,46 @@ class Pipeline:
         self.digest_at[r.name] = time.monotonic()
         self.started += 1
 
+    # --- --fill ---------------------------------------------------------------------------------
+    def preemptible(self) -> bool:
+        return any(not sent for sent in self.fillers.values())
+
+    def stop_filler(self, name: str, why: str) -> None:
+        """SIGTERM to a filler: it checkpoints at its next cycle boundary and exits, resumable."""
+        self.fillers[name] = True
+        log(f"stop   {name}: a filler (--fill), stopped at its next cycle boundary: {why}")
+        self.messages[name] = f"a filler (--fill), stopped: {why}; resumable from its run directory"
+        p = self.running[name][0]
+        if p.poll() is None:
+            try:
+                p.send_signal(signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+
+    def fill_free_cores(self, spare: List[Run], waiting: set) -> None:
+        """Starts fillers on the free cores: first a run this machine has already begun (its run
+        directory resumes), then the longest; one whose initial state is not here is skipped.
+        Not in the budget's last FILL_MIN_S."""
+        while spare and len(self.running) < self.jobs and \
+                self.deadline - time.monotonic() > FILL_MIN_S:
+            spare.sort(key=lambda r: (run_state(self.dir(r)) in ("running", "stopped"),
+                                      self.estimate(r)), reverse=True)
+            r = spare.pop(0)
+            action, _ = decide(r, self.digest(r.name), run_state(self.dir(r)))
+            if action not in ("run", "run-force", "resume"):
+                continue
+            init = None
+            if r.start_from and action != "resume":
+                init, why = self.initial_state(r, waiting)
+                if init is None:
+                    continue
+            log(f"fill   {r.name}: a free core and nothing else fits the budget: started to be "
+                f"stopped at its end (resumable on this machine)")
+            self.outcome[r.name] = "stopped"
+            self.messages[r.name] = "a filler (--fill): started to be stopped at the budget's end"
+            self.launch(r, action, init)
+            self.fillers[r.name] = False
+
     def reap(self, name: str) -> None:
         """A process has ended: its timing, its outcome, and at once the run's digest."""
         p, t0, kind, fh = self.running.pop(name)
@@ -733,6 +786,7 @@ class Pipeline:
         state = run_state(os.path.join(self.out, name))
         if rc == 0 and state == "finished":
             self.outcome[name] = "finished"
+            self.messages.pop(name, None)  # a filler that finished after all
             log(f"done   {name}: finished in {wall:.1f} s")
         elif rc == 3 or state == "stopped":
             self.outcome[name] = "stopped"
@@ -758,9 +812,11 @@ class Pipeline:
         if self.deadline is not None:  # longest first: the cores stay busy until the budget ends
             pending.sort(key=lambda r: -self.estimate(r))
         last_progress = time.monotonic()
-        while pending or self.running:
+        spare: List[Run] = []  # --fill: the runs that did not fit, to keep a free core busy
+        while pending or self.running or (self.fill and spare and not self.stop and
+                                          self.deadline - time.monotonic() > FILL_MIN_S):
             for r in list(pending):
-                if self.stop or len(self.running) >= self.jobs:
+                if self.stop or (len(self.running) >= self.jobs and not self.preemptible()):
                     break
                 action, note = decide(r, self.digest(r.name), run_state(self.dir(r)))
                 if action == "finished":
@@ -793,14 +849,29 @@ class Pipeline:
                     self.messages[r.name] = f"not started: {why} (--budget)"
                     log(f"defer  {r.name}: {why}")
                     pending.remove(r)
+                    if self.fill:
+                        spare.append(r)
                     continue
+                if len(self.running) >= self.jobs:  # a filler holds the core r needs
+                    self.stop_filler(next(n for n, sent in self.fillers.items() if not sent),
+                                     f"its core is needed by {r.name}")
+                    break
                 pending.remove(r)
                 self.launch(r, action, init)
+            if self.fill and not self.stop:
+                self.fill_free_cores(spare, {p.name for p in pending} | set(self.running))
             if self.stop and not self.running:
                 break
             for name in list(self.running):
                 if self.running[name][0].poll() is not None:
                     self.reap(name)
+                    if self.fillers.pop(name, None) is not None and self.fill and \
+                            self.outcome.get(name) == "stopped" and self.deadline > time.monotonic():
+                        spare.append(self.by_name[name])  # preempted: it may fill a core again
+            if self.fill and time.monotonic() >= self.deadline:
+                for name, sent in list(self.fillers.items()):
+                    if not sent:
+                        self.stop_filler(name, "the budget has ended")
             self.refresh_running()
             if self.running and time.monotonic() - last_progress > 60:
                 last_progress = time.monotonic()
@@ -2601,9 +2672,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                          "time + 15%%), longest first; the others are deferred to a later "
                          "invocation (for a session of limited length: what is left running "
                          "when a machine goes away is lost)")
+    ap.add_argument("--fill", action="store_true",
+                    help="with --budget: a core that no run fitting the budget can use runs one "
+                         "of the deferred runs anyway (a run begun on this machine first, then "
+                         "the longest), stopped at its next cycle boundary when the budget ends "
+                         "or a fitting run needs the core; resumable where the run directory "
+                         "survives (the same machine), else lost")
     a = ap.parse_args(argv)
     if a.budget is not None and a.budget <= 0:
         ap.error(f"--budget must be positive minutes (got {a.budget:g})")
+    if a.fill and a.budget is None:
+        ap.error("--fill needs --budget")
     t_start = time.monotonic()
     mode = a.mode
     runs = MODES[mode]()
@@ -2639,7 +2718,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                   f"rewrite the report)", file=sys.stderr)
             return 1
     pipe = Pipeline(mode, runs, out, results_dir, binary, max(1, a.jobs),
-                    None if a.budget is None else 60.0 * a.budget)
+                    None if a.budget is None else 60.0 * a.budget, fill=a.fill)
     log(f"mode {mode}: {len(runs)} runs in {out}, digests in {results_dir}, {pipe.jobs} at a time")
     redo(pipe, redo_names)
     pipe.refresh_digests()

@@ -10,6 +10,7 @@ import json
 import os
 import sys
 import tempfile
+import time
 import unittest
 from contextlib import redirect_stdout
 
@@ -18,16 +19,35 @@ from paper_module import paper  # exits 77 without numpy/h5py
 # A stand-in for `oscillon run FILE -o DIR -q [--force] [--set KEY=VALUE]...`: writes a finished
 # run directory (no results.h5) and, in argv.json, what it was called with.
 FAKE_OSCILLON = r'''#!/usr/bin/python3
-import json, os, sys, time
+import json, os, signal, sys, time
 args = sys.argv[1:]
-if args[0] != "run":
-    sys.exit("fake oscillon: only `run`")
-d = args[args.index("-o") + 1]
+if args[0] not in ("run", "resume"):
+    sys.exit("fake oscillon: only `run` and `resume`")
+d = args[args.index("-o") + 1] if args[0] == "run" else args[1]
 sets = [args[i + 1] for i, a in enumerate(args) if a == "--set"]
 os.makedirs(d, exist_ok=True)
 def put(name, data):
     with open(os.path.join(d, name), "w") as fh:
         fh.write(data if isinstance(data, str) else json.dumps(data))
+# FAKE_SLOW="name:seconds,...": these runs take that long, checkpointed at cycle 2 first, and
+# SIGTERM stops them as oscillon does (status "stopped" at the next cycle boundary, exit 3).
+slow = dict(kv.split(":") for kv in os.environ.get("FAKE_SLOW", "").split(",") if kv)
+if os.path.basename(d) in slow:
+    def stop(*_):
+        put("status.json", {"state": "stopped", "cycle": 3, "stage": 0, "wall_s": 0.3})
+        sys.exit(3)
+    signal.signal(signal.SIGTERM, stop)
+    if args[0] == "run":
+        put("config.toml", "# fake\n")
+        put("config.json", {"system": {"N": 100, "Lx": 10.0, "Ly": 10.0, "depth": 1.0},
+                            "stage": [{"name": "s", "cycles": 4, "drive": {"Gamma": 3.0, "fstar": 0.3}}]})
+        put("metadata.json", {"run_file": args[1], "overrides": sets, "oscillon_version": "fake",
+                              "git_commit": "0000000", "layer_depth": 1.0})
+        put("status.json", {"state": "running", "cycle": 2, "stage": 0, "wall_s": 0.2})
+        put("checkpoint.bin", "cycle 2\n")
+    with open(os.path.join(d, "invocations"), "a") as fh:
+        fh.write(args[0] + "\n")
+    time.sleep(float(slow[os.path.basename(d)]))
 put("config.toml", "# fake\n")
 put("config.json", {"system": {"N": 100, "Lx": 10.0, "Ly": 10.0, "depth": 1.0},
                     "stage": [{"name": "s", "cycles": 4, "drive": {"Gamma": 3.0, "fstar": 0.3}}]})
@@ -324,6 +344,71 @@ class BudgetPlanner(WithFakeBinary):
     def test_no_budget_starts_everything(self):
         pipe, rc, logged = self.execute(None)
         self.assertEqual((rc, pipe.started), (0, 3), logged)
+
+
+class FillFreeCores(WithFakeBinary):
+    """--fill (reference: the rule of paper.py's docstring): a core that no run fitting the
+    budget can use runs a deferred run, stopped (resumable) at the budget's end or when a fitting
+    run needs the core, and resumed when a core is free again before the end."""
+
+    def setUp(self):
+        super().setUp()
+        self.saved = dict(paper.ESTIMATED_WALL_S), paper.FILL_MIN_S
+        paper.FILL_MIN_S = 0.5
+        paper.ESTIMATED_WALL_S.update({"prep": 0.4, "cont1": 0.2, "cont2": 0.2, "huge": 5000.0})
+        os.environ["FAKE_SLOW"] = "prep:1.5,huge:60"
+
+    def tearDown(self):
+        paper.ESTIMATED_WALL_S.clear()
+        paper.ESTIMATED_WALL_S.update(self.saved[0])
+        paper.FILL_MIN_S = self.saved[1]
+        del os.environ["FAKE_SLOW"]
+        super().tearDown()
+
+    def execute(self, runs, jobs, budget_s):
+        pipe = paper.Pipeline("full", runs, self.out, self.results, self.binary, jobs, budget_s,
+                              fill=True)
+        logged = io.StringIO()
+        t0 = time.monotonic()
+        with redirect_stdout(logged):
+            rc = pipe.execute([r.name for r in runs])
+        return pipe, rc, logged.getvalue(), time.monotonic() - t0
+
+    def invocations(self, name):
+        with open(os.path.join(self.out, name, "invocations")) as fh:
+            return fh.read().split()
+
+    def test_stopped_at_the_end_of_the_budget(self):
+        R = paper.Run
+        runs = [R("cont1", FILE, (), "fig3", "mu0.1"), R("huge", FILE, (), "fig3", "mu0.2")]
+        pipe, rc, logged, wall = self.execute(runs, 1, 3.0)
+        self.assertIn("defer  huge", logged)
+        self.assertLess(logged.index("run    cont1"), logged.index("fill   huge"), logged)
+        self.assertIn("stop   huge: a filler (--fill), stopped at its next cycle boundary: the "
+                      "budget has ended", logged)
+        self.assertLess(wall, 20.0)  # not its 60 s
+        self.assertEqual((pipe.outcome["cont1"], pipe.outcome["huge"]), ("finished", "stopped"))
+        self.assertEqual(paper.run_state(os.path.join(self.out, "huge")), "stopped")
+        self.assertEqual(paper.read_digest(self.results, "huge")["state"], "stopped")
+        self.assertEqual(rc, 1)  # not every run finished
+
+    def test_a_fitting_run_takes_the_core_back(self):
+        R = paper.Run
+        runs = [R("prep", FILE, (), "fig3", "squares"),
+                R("cont1", FILE, (), "fig3", "a", start_from="prep"),
+                R("cont2", FILE, (), "fig3", "b", start_from="prep"),
+                R("huge", FILE, (), "fig3", "c")]
+        pipe, rc, logged, wall = self.execute(runs, 2, 6.0)
+        # huge fills the second core while prep runs; when prep is done, cont1 takes prep's
+        # core and cont2 huge's; then huge resumes until the budget ends.
+        self.assertLess(logged.index("fill   huge"), logged.index("done   prep"), logged)
+        self.assertIn("stopped at its next cycle boundary: its core is needed by cont", logged)
+        for n in ("prep", "cont1", "cont2"):
+            self.assertEqual(pipe.outcome[n], "finished", logged)
+        self.assertEqual(self.invocations("huge"), ["run", "resume"], logged)
+        self.assertIn("the budget has ended", logged)
+        self.assertEqual(pipe.outcome["huge"], "stopped")
+        self.assertLess(wall, 20.0)
 
 
 if __name__ == "__main__":
