@@ -31,7 +31,7 @@ clean:
 
 # The paper's figures and numbers (paper/README.md): `paper` runs the paper's systems (many hours
 # on 2 cores; resumable: run it again after an interruption, also on another machine from the
-# committed paper/results/; PAPER_ARGS="--budget MINUTES" for a session of limited length),
+# committed paper/results/; PAPER_ARGS="--budget MINUTES --fill" for a session of limited length),
 # `paper-quick` reduced ones (minutes).
 .PHONY: paper paper-quick
 PAPER_ARGS ?=
