@@ -262,6 +262,10 @@ def fig4_e03_runs() -> List[Run]:
     ]
 
 
+# The planner's estimate for a run begun on this machine: at its own pace once this fraction of its
+# cycles is done (Pipeline.estimate).
+PACE_AFTER = 0.2
+
 # --fill: no filler is started in the last minutes of the budget (a 181,390-grain run needs about
 # one to load its state and a cycle, 70 s, before it can stop at a cycle boundary).
 FILL_MIN_S = 300.0
@@ -576,7 +580,9 @@ class Pipeline:
     def estimate(self, r: Run) -> float:
         """Seconds of wall time r still needs: its finished digest's own wall time where an
         earlier run of the same definition left one, else ESTIMATED_WALL_S (0 if unknown: the
-        quick mode's runs); a run directory to resume needs the fraction of cycles not done."""
+        quick mode's runs). A run directory to resume needs the fraction of cycles not done; once
+        PACE_AFTER of them are, at the run's own pace so far (wall_s per cycle of its status),
+        but not below half the table's share (a layer's first cycles can be the cheap ones)."""
         dg = self.digest(r.name) or {}
         full = ESTIMATED_WALL_S.get(r.name, 0.0) if self.mode == "full" else 0.0
         if dg.get("state") == "finished" and finite(dg.get("wall_s")) and \
@@ -585,7 +591,11 @@ class Pipeline:
         st = read_json(os.path.join(self.dir(r), "status.json"))
         total = dg.get("cycles") or 0
         if run_state(self.dir(r)) in ("running", "stopped") and total > 0:
-            return full * max(0.0, 1.0 - float(st.get("cycle", 0)) / total)
+            done = min(float(st.get("cycle", 0)), total)
+            left = full * (1.0 - done / total)
+            if done >= PACE_AFTER * total and finite(st.get("wall_s")) and st["wall_s"] > 0:
+                left = max(float(st["wall_s"]) / done * (total - done), 0.5 * left)
+            return left
         return full
 
     def fits(self, r: Run) -> Tuple[bool, str]:

@@ -345,6 +345,26 @@ class BudgetPlanner(WithFakeBinary):
         pipe, rc, logged = self.execute(None)
         self.assertEqual((rc, pipe.started), (0, 3), logged)
 
+    def test_a_begun_run_at_its_own_pace(self):
+        run = self.runs[1]  # huge: 5000 s in the table; a digest says 100 cycles
+        pipe = paper.Pipeline("full", self.runs, self.out, self.results, self.binary, 1, 60.0)
+        paper.write_digest_files(self.results, run.name, {**finished_digest(run), "state": "stopped",
+                                                          "cycles": 100}, {})
+        d = os.path.join(self.out, run.name)
+        os.makedirs(d)
+        for name in ("config.toml", "checkpoint.bin"):
+            open(os.path.join(d, name), "w").close()
+
+        def status(cycle, wall_s):
+            with open(os.path.join(d, "status.json"), "w") as fh:
+                json.dump({"state": "stopped", "cycle": cycle, "wall_s": wall_s}, fh)
+        status(10, 100.0)   # 10% done: the table's share, 4500 s
+        self.assertAlmostEqual(pipe.estimate(run), 4500.0)
+        status(40, 1600.0)  # 40%: its pace, 40 s per cycle for 60 cycles (the table: 3000 s)
+        self.assertAlmostEqual(pipe.estimate(run), 2400.0)
+        status(40, 100.0)   # a pace that would give 150 s: not below half the table's 3000 s
+        self.assertAlmostEqual(pipe.estimate(run), 1500.0)
+
 
 class FillFreeCores(WithFakeBinary):
     """--fill (reference: the rule of paper.py's docstring): a core that no run fitting the
