@@ -35,9 +35,10 @@ every running oscillon gets one SIGTERM, writes a checkpoint at its next cycle b
 (status 3); the next invocation continues. Per run, the wall time of every oscillon process is
 kept in <out>/timings.json; its log (stdout + stderr) in <out>/logs/.
 
---budget MINUTES plans for a session that ends: the runs go longest first, and a run is started
-only if its estimated wall time (ESTIMATED_WALL_S, or the wall time of its own finished digest)
-plus 15% ends within MINUTES of the start; the others are "deferred" to the next invocation.
+--budget MINUTES plans for a session that ends: the runs begun on this machine go first, then the
+longest first, and a run is started only if its estimated wall time (ESTIMATED_WALL_S, or the
+wall time of its own finished digest; Pipeline.estimate) plus 15% ends within MINUTES of the
+start; the others are "deferred" to the next invocation.
 With --fill, a core that no fitting run can use runs a deferred one anyway (one begun on this
 machine first, then the longest) and stops it, resumable, at its next cycle boundary when the
 budget ends or when a fitting run needs the core: where the machine (and paper/out/) is kept
@@ -819,8 +820,10 @@ class Pipeline:
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._signal)
         pending = [r for r in self.runs if r.name in selected]
-        if self.deadline is not None:  # longest first: the cores stay busy until the budget ends
-            pending.sort(key=lambda r: -self.estimate(r))
+        if self.deadline is not None:  # the runs begun on this machine first (their work here
+            # counts only once they finish), then longest first: the cores stay busy to the end
+            pending.sort(key=lambda r: (run_state(self.dir(r)) not in ("running", "stopped"),
+                                        -self.estimate(r)))
         last_progress = time.monotonic()
         spare: List[Run] = []  # --fill: the runs that did not fit, to keep a free core busy
         while pending or self.running or (self.fill and spare and not self.stop and

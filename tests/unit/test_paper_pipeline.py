@@ -345,6 +345,18 @@ class BudgetPlanner(WithFakeBinary):
         pipe, rc, logged = self.execute(None)
         self.assertEqual((rc, pipe.started), (0, 3), logged)
 
+    def test_a_begun_run_first(self):
+        short = self.runs[0]
+        d = os.path.join(self.out, short.name)
+        os.makedirs(d)
+        for name in ("config.toml", "checkpoint.bin"):
+            open(os.path.join(d, name), "w").close()
+        with open(os.path.join(d, "status.json"), "w") as fh:
+            json.dump({"state": "stopped", "cycle": 1, "wall_s": 1.0}, fh)
+        pipe, rc, logged = self.execute(20 * 60.0)
+        self.assertLess(logged.index("resume short"), logged.index("run    long"), logged)
+        self.assertEqual(pipe.outcome["short"], "finished", logged)
+
     def test_a_begun_run_at_its_own_pace(self):
         run = self.runs[1]  # huge: 5000 s in the table; a digest says 100 cycles
         pipe = paper.Pipeline("full", self.runs, self.out, self.results, self.binary, 1, 60.0)
