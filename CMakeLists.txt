@@ -111,7 +111,7 @@ foreach(kind unit physics)
   endforeach()
 endforeach()
 
-# Python unit tests (tests/unit/test_*.py: python/paper.py's helpers, no binary; seconds). They
+# Python unit tests (tests/unit/test_*.py: python/paperlib's helpers, no binary; seconds). They
 # need Debian's python3 (numpy, h5py, matplotlib); exit status 77: those are missing (skipped).
 set(PAPER_PYTHON /usr/bin/python3 CACHE FILEPATH "python3 with numpy, h5py and matplotlib")
 file(GLOB PY_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/test_*.py)

@@ -8,7 +8,7 @@ square order of Fig. 3, the pattern wavelength of Fig. 1, the peaks' wander of F
 import math
 import unittest
 
-from paper_module import paper  # exits 77 without numpy/h5py
+from paper_module import analysis, common, digest  # exits 77 without numpy/h5py
 import numpy as np  # noqa: E402
 
 
@@ -30,7 +30,7 @@ class OscillationPeriod(unittest.TestCase):
     def test_pure_sinusoid_about_a_drift(self):
         t = np.arange(0, 200, 2.0)
         x = 1.5 * np.sin(2 * math.pi * t / 40 + 0.3) + 0.01 * t + 2e-5 * t ** 2
-        res = paper.oscillation_period(t, x)
+        res = digest.oscillation_period(t, x)
         self.assertAlmostEqual(res["period_T"], 40, delta=1.0)
         self.assertGreater(res["explained"], 0.99)
         self.assertAlmostEqual(res["rms_displacement"], 1.5 / math.sqrt(2), delta=0.05)
@@ -38,11 +38,11 @@ class OscillationPeriod(unittest.TestCase):
     def test_noise_explains_little(self):
         rng = np.random.default_rng(3)
         t = np.arange(0, 200, 2.0)
-        res = paper.oscillation_period(t, rng.standard_normal(len(t)))
+        res = digest.oscillation_period(t, rng.standard_normal(len(t)))
         self.assertLess(res["explained"], 0.3)
 
     def test_too_few_frames(self):
-        self.assertEqual(paper.oscillation_period(np.arange(10.0), np.zeros(10)), {})
+        self.assertEqual(digest.oscillation_period(np.arange(10.0), np.zeros(10)), {})
 
 
 class DominantModeTrack(unittest.TestCase):
@@ -54,11 +54,11 @@ class DominantModeTrack(unittest.TestCase):
         for angle in (0.0, math.atan2(1, 5)):  # along x, and the mode (5, 1) of a 100 box
             wl = 20.0 if angle == 0 else 100 / math.hypot(5, 1)
             cd = stripes(t, x0, wavelength=wl, angle=angle, noise=0.3)
-            tr = paper.dominant_mode_track(cd, 100.0, 100.0)
+            tr = digest.dominant_mode_track(cd, 100.0, 100.0)
             self.assertAlmostEqual(2 * math.pi / tr["k"], wl, places=6)
             dx = tr["x"] - x0
             self.assertLess(np.std(dx), 0.05, angle)  # the same track up to a constant
-            res = paper.oscillation_period(t, tr["x"])
+            res = digest.oscillation_period(t, tr["x"])
             self.assertAlmostEqual(res["period_T"], 40, delta=1.5)
 
 
@@ -92,32 +92,32 @@ class LocalBondOrder(unittest.TestCase):
 
     def test_square_lattice(self):
         pts = self.square()
-        self.assertAlmostEqual(paper.bond_order(pts, 200, 200, 4), 1.0, places=9)
-        self.assertLess(paper.bond_order(pts, 200, 200, 6), 0.5)
+        self.assertAlmostEqual(digest.bond_order(pts, 200, 200, 4), 1.0, places=9)
+        self.assertLess(digest.bond_order(pts, 200, 200, 6), 0.5)
 
     def test_triangular_lattice(self):
         a, L = 20.0, 200.0
         h = a * math.sqrt(3) / 2
         rows = 2 * int(L / h / 2)  # even: the alternating rows are periodic in y
         pts = np.array([((i + 0.5 * (j % 2)) * a, j * h) for i in range(10) for j in range(rows)])
-        order6 = paper.bond_order(pts, L, rows * h, 6)
+        order6 = digest.bond_order(pts, L, rows * h, 6)
         self.assertGreater(order6, 0.99)
 
     def test_random_points(self):
         pts = np.random.default_rng(5).uniform(0, 200, size=(400, 2))
-        self.assertAlmostEqual(paper.bond_order(pts, 200, 200, 4), math.sqrt(math.pi / 16), delta=0.06)
+        self.assertAlmostEqual(digest.bond_order(pts, 200, 200, 4), math.sqrt(math.pi / 16), delta=0.06)
 
     def test_walled_box(self):
         # A square lattice that does not fit the box periodically (spacing 23 in 200): with
         # sidewalls (no images, the points within a spacing of a wall left out) it is perfect;
         # taken as periodic, the bonds across the box's edges break it.
         pts = np.array([(5.0 + 23 * i, 5.0 + 23 * j) for i in range(9) for j in range(9)])  # to 189
-        self.assertAlmostEqual(paper.bond_order(pts, 200, 200, 4, margin=23.0), 1.0, places=9)
-        self.assertLess(paper.bond_order(pts, 200, 200, 4), 0.99)
+        self.assertAlmostEqual(digest.bond_order(pts, 200, 200, 4, margin=23.0), 1.0, places=9)
+        self.assertLess(digest.bond_order(pts, 200, 200, 4), 0.99)
 
     def test_peaks_found_in_a_field(self):
         pts = self.square(angle=0.0)
-        found = paper.pattern_peaks(lattice_field(pts), 200, 200, 20.0)
+        found = digest.pattern_peaks(lattice_field(pts), 200, 200, 20.0)
         self.assertEqual(len(found), len(pts))
         d = np.hypot(*(found[:, None, :] - pts[None, :, :]).transpose(2, 0, 1))
         self.assertLess(d.min(axis=1).max(), 1.0)  # every peak within a cell of a bump
@@ -130,33 +130,33 @@ class LocalBondOrder(unittest.TestCase):
         right = self.square(angle=math.radians(30))
         right = right[right[:, 0] >= 110]
         frame = lattice_field(np.vstack([left, right]))
-        res = paper.local_square_order(frame[None], 200, 200, np.array([20.0]))
+        res = digest.local_square_order(frame[None], 200, 200, np.array([20.0]))
         self.assertGreater(res["psi4_local"][0], 0.7)  # random points: 0.44; the domain walls and
         # the rotated patch's cut edges break some bonds
         self.assertEqual(res["peaks"][0], len(left) + len(right))
 
 
 class OrderKept(unittest.TestCase):
-    """Reference: the rule of paper.order_kept worked by hand on made-up order series."""
+    """Reference: the rule of analysis.order_kept worked by hand on made-up order series."""
 
     def test_lost_and_kept(self):
         prep = {"order": {"psi4_local": [0.5, 0.6, 0.84, 0.84, 0.84, 0.84, 0.84], "t": list(range(2, 16, 2))}}
-        R = paper.RANDOM_PSI4
+        R = analysis.RANDOM_PSI4
         # halfway between random (0.443) and ref (0.84): 0.642; lost at t = 6 (6, 8, 10 below)
         lost = {"order": {"psi4_local": [0.8, 0.7, 0.6, 0.5, 0.45, 0.66, 0.44], "t": [2, 4, 6, 8, 10, 12, 14]},
                 "psi4_local": 0.5}
-        k = paper.order_kept(prep, lost)
+        k = analysis.order_kept(prep, lost)
         self.assertAlmostEqual(k["ref"], 0.84)
         self.assertAlmostEqual(k["kept"], (0.5 - R) / (0.84 - R))
         self.assertEqual((k["ordered"], k["t_lost"]), (False, 6.0))
         kept = {"order": {"psi4_local": [0.8] * 7, "t": [2, 4, 6, 8, 10, 12, 14]}, "psi4_local": 0.8}
-        k = paper.order_kept(prep, kept)
+        k = analysis.order_kept(prep, kept)
         self.assertTrue(k["ordered"])
-        self.assertFalse(paper.finite(k["t_lost"]))
+        self.assertFalse(common.finite(k["t_lost"]))
 
     def test_no_order_to_keep(self):
         prep = {"order": {"psi4_local": [0.45] * 5, "t": [2, 4, 6, 8, 10]}}
-        self.assertIsNone(paper.order_kept(prep, {"psi4_local": 0.45})["ordered"])
+        self.assertIsNone(analysis.order_kept(prep, {"psi4_local": 0.45})["ordered"])
 
 
 class PatternWavelength(unittest.TestCase):
@@ -166,7 +166,7 @@ class PatternWavelength(unittest.TestCase):
         # 8 stages at 20-25 sigma, 3 in which an m = 1 or 2 deformation won some frames
         stages = [(20.0, True)] * 4 + [(22.2, True)] * 2 + [(25.0, True)] * 2 + \
                  [(129.2, True), (44.0, True), (44.6, True)] + [(60.0, False)] * 5
-        res = paper.pattern_wavelength(stages)
+        res = digest.pattern_wavelength(stages)
         self.assertEqual(res["n"], 11)
         self.assertAlmostEqual(res["median"], 22.2)
         self.assertEqual(res["n_long"], 3)
@@ -174,7 +174,7 @@ class PatternWavelength(unittest.TestCase):
         self.assertGreater(res["mean"], 30.0)  # what the plain mean would have reported
 
     def test_no_patterned_stage(self):
-        self.assertIsNone(paper.pattern_wavelength([(30.0, False), (float("nan"), True)]))
+        self.assertIsNone(digest.pattern_wavelength([(30.0, False), (float("nan"), True)]))
 
 
 def peaks_1d(n_frames, jitter, drift=0.0, static=0.0, L=200.0, nx=200, wavelength=20.0, seed=4):
@@ -199,21 +199,21 @@ class LocalWander(unittest.TestCase):
     the jitter and does not see the drift."""
 
     def test_static_distortion_and_drift_are_not_wander(self):
-        res = paper.local_wander(peaks_1d(50, jitter=0.0, drift=0.45, static=1.5), 200.0, 10)
+        res = digest.local_wander(peaks_1d(50, jitter=0.0, drift=0.45, static=1.5), 200.0, 10)
         self.assertEqual(len(res["rms"]), 2)
         self.assertLess(res["mean"], 0.03)
 
     def test_scales_with_the_jitter_and_ignores_the_drift(self):
-        small = paper.local_wander(peaks_1d(50, jitter=0.4), 200.0, 10)["mean"]
-        large = paper.local_wander(peaks_1d(50, jitter=0.8), 200.0, 10)["mean"]
-        moving = paper.local_wander(peaks_1d(50, jitter=0.4, drift=0.45), 200.0, 10)["mean"]
+        small = digest.local_wander(peaks_1d(50, jitter=0.4), 200.0, 10)["mean"]
+        large = digest.local_wander(peaks_1d(50, jitter=0.8), 200.0, 10)["mean"]
+        moving = digest.local_wander(peaks_1d(50, jitter=0.4, drift=0.45), 200.0, 10)["mean"]
         # a band of +-m/2 averages a peak's displacement with its neighbours': below the jitter
         self.assertTrue(0.6 * 0.4 < small < 0.4, small)
         self.assertAlmostEqual(large / small, 2.0, delta=0.15)
         self.assertAlmostEqual(moving / small, 1.0, delta=0.05)
 
     def test_too_few_frames(self):
-        self.assertEqual(paper.local_wander(peaks_1d(10, jitter=0.4), 200.0, 10), {})
+        self.assertEqual(digest.local_wander(peaks_1d(10, jitter=0.4), 200.0, 10), {})
 
 
 if __name__ == "__main__":

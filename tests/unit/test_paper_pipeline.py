@@ -14,7 +14,7 @@ import time
 import unittest
 from contextlib import redirect_stdout
 
-from paper_module import paper  # exits 77 without numpy/h5py
+from paper_module import cli, common, pipeline, results, runs  # exits 77 without numpy/h5py
 
 # A stand-in for `oscillon run FILE -o DIR -q [--force] [--set KEY=VALUE]...`: writes a finished
 # run directory (no results.h5) and, in argv.json, what it was called with.
@@ -77,55 +77,55 @@ class FinalState(unittest.TestCase):
         self.ck = os.path.join(self.dir, "checkpoint.bin")
         with open(self.ck, "wb") as fh:
             fh.write(os.urandom(5000) + bytes(50000))
-        self.xz = os.path.join(self.dir, "results", "dep", paper.FINAL_STATE_XZ)
-        self.rec = paper.store_final_state(self.ck, self.xz)
+        self.xz = os.path.join(self.dir, "results", "dep", results.FINAL_STATE_XZ)
+        self.rec = results.store_final_state(self.ck, self.xz)
 
     def tearDown(self):
         self.tmp.cleanup()
 
     def test_record(self):
-        self.assertEqual(self.rec["sha256"], paper.sha256_of(self.ck))
+        self.assertEqual(self.rec["sha256"], results.sha256_of(self.ck))
         self.assertEqual(self.rec["bytes"], 55000)
         self.assertEqual(self.rec["xz_bytes"], os.path.getsize(self.xz))
         self.assertLess(self.rec["xz_bytes"], self.rec["bytes"])
 
     def test_unpack_verifies_and_reuses(self):
-        dest = os.path.join(self.dir, "dep" + paper.FINAL_STATE_SUFFIX)
-        self.assertEqual(paper.unpack_final_state(self.xz, dest, self.rec["sha256"]), dest)
+        dest = os.path.join(self.dir, "dep" + results.FINAL_STATE_SUFFIX)
+        self.assertEqual(results.unpack_final_state(self.xz, dest, self.rec["sha256"]), dest)
         with open(dest, "rb") as a, open(self.ck, "rb") as b:
             self.assertEqual(a.read(), b.read())
         mtime = os.stat(dest).st_mtime_ns
-        paper.unpack_final_state(self.xz, dest, self.rec["sha256"])  # already there: kept
+        results.unpack_final_state(self.xz, dest, self.rec["sha256"])  # already there: kept
         self.assertEqual(os.stat(dest).st_mtime_ns, mtime)
 
     def test_wrong_content_is_refused(self):
-        dest = os.path.join(self.dir, "dep" + paper.FINAL_STATE_SUFFIX)
+        dest = os.path.join(self.dir, "dep" + results.FINAL_STATE_SUFFIX)
         with self.assertRaisesRegex(ValueError, "sha256"):
-            paper.unpack_final_state(self.xz, dest, "0" * 64)
+            results.unpack_final_state(self.xz, dest, "0" * 64)
         self.assertFalse(os.path.exists(dest))
         with open(self.xz, "r+b") as fh:  # damage the compressed stream
             fh.seek(200)
             fh.write(b"\xff" * 64)
         with self.assertRaises(ValueError):
-            paper.unpack_final_state(self.xz, dest, self.rec["sha256"])
+            results.unpack_final_state(self.xz, dest, self.rec["sha256"])
         self.assertFalse(os.path.exists(dest))
         os.truncate(self.xz, 100)  # cut short
         with self.assertRaisesRegex(ValueError, "damaged"):
-            paper.unpack_final_state(self.xz, dest, self.rec["sha256"])
+            results.unpack_final_state(self.xz, dest, self.rec["sha256"])
         self.assertEqual([f for f in os.listdir(self.dir) if f.endswith(".tmp")], [])
 
 
 class SkipRules(unittest.TestCase):
-    r = paper.Run("r", FILE, ("plate.mu=0",), "fig3", "b", start_from="sq")
+    r = runs.Run("r", FILE, ("plate.mu=0",), "fig3", "b", start_from="sq")
 
     def test_finished_same_definition(self):
-        self.assertEqual(paper.decide(self.r, finished_digest(self.r), "absent"), ("finished", ""))
-        self.assertEqual(paper.decide(self.r, finished_digest(self.r), "finished"), ("finished", ""))
+        self.assertEqual(pipeline.decide(self.r, finished_digest(self.r), "absent"), ("finished", ""))
+        self.assertEqual(pipeline.decide(self.r, finished_digest(self.r), "finished"), ("finished", ""))
 
     def test_finished_other_definition(self):
         dg = finished_digest(self.r)
         dg["definition"] = {**dg["definition"], "sets": ["plate.mu=0.1"]}
-        action, note = paper.decide(self.r, dg, "absent")
+        action, note = pipeline.decide(self.r, dg, "absent")
         self.assertEqual(action, "finished")
         self.assertIn("definition changed", note)
         self.assertIn("--redo r", note)
@@ -133,25 +133,25 @@ class SkipRules(unittest.TestCase):
     def test_partial_digest_without_directory_starts_afresh(self):
         for state in ("stopped", "running"):
             dg = {**finished_digest(self.r), "state": state}
-            self.assertEqual(paper.decide(self.r, dg, "absent"), ("run", ""))
-        self.assertEqual(paper.decide(self.r, None, "absent"), ("run", ""))
-        self.assertEqual(paper.decide(self.r, None, "fresh"), ("run-force", ""))
+            self.assertEqual(pipeline.decide(self.r, dg, "absent"), ("run", ""))
+        self.assertEqual(pipeline.decide(self.r, None, "absent"), ("run", ""))
+        self.assertEqual(pipeline.decide(self.r, None, "fresh"), ("run-force", ""))
 
     def test_directory_to_resume(self):
         dg = {**finished_digest(self.r), "state": "running"}
-        self.assertEqual(paper.decide(self.r, dg, "stopped"), ("resume", ""))
-        self.assertEqual(paper.decide(self.r, dg, "running"), ("resume", ""))
+        self.assertEqual(pipeline.decide(self.r, dg, "stopped"), ("resume", ""))
+        self.assertEqual(pipeline.decide(self.r, dg, "running"), ("resume", ""))
 
     def test_failed(self):
         dg = {**finished_digest(self.r), "state": "failed", "error": "pile-up"}
-        self.assertEqual(paper.decide(self.r, dg, "absent"), ("failed", "pile-up"))
+        self.assertEqual(pipeline.decide(self.r, dg, "absent"), ("failed", "pile-up"))
 
     def test_recorded_definition(self):
-        for path in ("/o/sq", "/o/sq/checkpoint.bin", "/o/sq" + paper.FINAL_STATE_SUFFIX):
+        for path in ("/o/sq", "/o/sq/checkpoint.bin", "/o/sq" + results.FINAL_STATE_SUFFIX):
             meta = {"run_file": FILE, "overrides": [f"system.initial_state={path}", "plate.mu=0"]}
-            self.assertEqual(paper.recorded_definition(meta), self.r.definition())
-        meta = {"run_file": os.path.join(paper.ROOT, FILE), "overrides": []}
-        self.assertEqual(paper.recorded_definition(meta)["file"], FILE)
+            self.assertEqual(results.recorded_definition(meta), self.r.definition())
+        meta = {"run_file": os.path.join(common.ROOT, FILE), "overrides": []}
+        self.assertEqual(results.recorded_definition(meta)["file"], FILE)
 
 
 class WithFakeBinary(unittest.TestCase):
@@ -175,7 +175,7 @@ class PipelineWithFakeBinary(WithFakeBinary):
 
     def setUp(self):
         super().setUp()
-        R = paper.Run
+        R = runs.Run
         self.runs = [
             R("sq", FILE, (), "fig3", "squares"),                   # finished earlier: digest + xz
             R("kid", FILE, ("plate.mu=0",), "fig3", "b", start_from="sq"),
@@ -189,7 +189,7 @@ class PipelineWithFakeBinary(WithFakeBinary):
         ck = os.path.join(self.tmp.name, "sq-checkpoint.bin")
         with open(ck, "wb") as fh:
             fh.write(b"the square pattern\n" * 5000)
-        rec = paper.store_final_state(ck, os.path.join(self.results, "sq", paper.FINAL_STATE_XZ))
+        rec = results.store_final_state(ck, os.path.join(self.results, "sq", results.FINAL_STATE_XZ))
         self.sq_sha = rec["sha256"]
         self.put_digest(finished_digest(by["sq"], final_state=rec))
         self.put_digest(finished_digest(by["done"]))
@@ -199,10 +199,10 @@ class PipelineWithFakeBinary(WithFakeBinary):
         self.put_digest({**finished_digest(by["partial"]), "state": "stopped"})
 
     def put_digest(self, doc):
-        paper.write_digest_files(self.results, doc["name"], doc, {})
+        results.write_digest_files(self.results, doc["name"], doc, {})
 
-    def execute(self, runs=None, selected=None):
-        pipe = paper.Pipeline("full", runs or self.runs, self.out, self.results, self.binary, 2)
+    def execute(self, chain=None, selected=None):
+        pipe = pipeline.Pipeline("full", chain or self.runs, self.out, self.results, self.binary, 2)
         logged = io.StringIO()
         with redirect_stdout(logged):
             pipe.refresh_digests()
@@ -228,18 +228,18 @@ class PipelineWithFakeBinary(WithFakeBinary):
         self.assertIn("note   changed: finished, but its definition changed", logged)
         # kid: from sq's stored final state, unpacked and checked.
         path = self.initial_state_of("kid")
-        self.assertEqual(path, os.path.join(self.out, "sq" + paper.FINAL_STATE_SUFFIX))
-        self.assertEqual(paper.sha256_of(path), self.sq_sha)
+        self.assertEqual(path, os.path.join(self.out, "sq" + results.FINAL_STATE_SUFFIX))
+        self.assertEqual(results.sha256_of(path), self.sq_sha)
         # base-kid: from base's checkpoint, stored at once in results/ as base's final state.
         self.assertEqual(self.initial_state_of("base-kid"), os.path.join(self.out, "base", "checkpoint.bin"))
-        base = paper.read_digest(self.results, "base")
+        base = results.read_digest(self.results, "base")
         self.assertEqual(base["final_state"]["sha256"],
-                         paper.sha256_of(os.path.join(self.out, "base", "checkpoint.bin")))
-        self.assertTrue(os.path.exists(os.path.join(self.results, "base", paper.FINAL_STATE_XZ)))
+                         results.sha256_of(os.path.join(self.out, "base", "checkpoint.bin")))
+        self.assertTrue(os.path.exists(os.path.join(self.results, "base", results.FINAL_STATE_XZ)))
         # Every run's digest says finished, with the definition the runs have now (kid's
         # initial state by name); the stopped digest was replaced.
         for r in self.runs:
-            dg = paper.read_digest(self.results, r.name)
+            dg = results.read_digest(self.results, r.name)
             self.assertEqual(dg["state"], "finished", r.name)
             if r.name != "changed":
                 self.assertEqual(dg["definition"], r.definition(), r.name)
@@ -248,11 +248,10 @@ class PipelineWithFakeBinary(WithFakeBinary):
         self.assertEqual((rc, pipe.started), (0, 0), logged)
 
     def test_damaged_final_state_blocks_the_dependent(self):
-        dg = paper.read_digest(self.results, "sq")
+        dg = results.read_digest(self.results, "sq")
         dg["final_state"]["sha256"] = "f" * 64
         self.put_digest(dg)
-        runs = self.runs[:2]
-        pipe, rc, logged = self.execute(runs)
+        pipe, rc, logged = self.execute(self.runs[:2])
         self.assertEqual(rc, 1)
         self.assertEqual(pipe.outcome["kid"], "blocked")
         self.assertIn("sha256", pipe.messages["kid"])
@@ -263,36 +262,36 @@ class PipelineWithFakeBinary(WithFakeBinary):
         self.assertEqual((rc, pipe.started), (0, 1), logged)
         self.assertFalse(os.path.exists(os.path.join(self.out, "base")))
         # A run directory without a digest (or with an older one) gets one at start.
-        os.remove(os.path.join(self.results, "partial", paper.DIGEST_JSON))
+        os.remove(os.path.join(self.results, "partial", results.DIGEST_JSON))
         pipe, rc, logged = self.execute(selected=["partial"])
         self.assertEqual(pipe.started, 0, logged)
         self.assertIn("digest partial: from its run directory (finished)", logged)
-        self.assertEqual(paper.read_digest(self.results, "partial")["state"], "finished")
+        self.assertEqual(results.read_digest(self.results, "partial")["state"], "finished")
 
     def test_running_run_digest_refreshed(self):
         seen = []
-        pipe = paper.Pipeline("full", [self.runs[4]], self.out, self.results, self.binary, 1)
+        pipe = pipeline.Pipeline("full", [self.runs[4]], self.out, self.results, self.binary, 1)
         write = pipe.write_digest
         pipe.write_digest = lambda r, error="": seen.append(write(r, error)["state"])
-        saved = paper.DIGEST_REFRESH_S
-        paper.DIGEST_REFRESH_S = 0
+        saved = pipeline.DIGEST_REFRESH_S
+        pipeline.DIGEST_REFRESH_S = 0
         os.environ["FAKE_RUNNING_S"] = "1.5"
         try:
             with redirect_stdout(io.StringIO()):
                 self.assertEqual(pipe.execute(["partial"]), 0)
         finally:
-            paper.DIGEST_REFRESH_S = saved
+            pipeline.DIGEST_REFRESH_S = saved
             del os.environ["FAKE_RUNNING_S"]
         self.assertEqual(seen[0], "running")  # while it ran, from its status "running"
         self.assertEqual(seen[-1], "finished")  # at once when it ended
-        self.assertEqual(paper.read_digest(self.results, "partial")["state"], "finished")
+        self.assertEqual(results.read_digest(self.results, "partial")["state"], "finished")
 
     def test_unknown_name_is_refused(self):
         err = io.StringIO()
         with self.assertRaises(SystemExit) as cm, redirect_stdout(io.StringIO()):
             sys.stderr, saved = err, sys.stderr
             try:
-                paper.main(["quick", "--no-run", "--out", self.out, "--only", "fig2,nope"])
+                cli.main(["quick", "--no-run", "--out", self.out, "--only", "fig2,nope"])
             finally:
                 sys.stderr = saved
         self.assertEqual(cm.exception.code, 2)
@@ -305,19 +304,19 @@ class BudgetPlanner(WithFakeBinary):
 
     def setUp(self):
         super().setUp()
-        self.saved = dict(paper.ESTIMATED_WALL_S)
-        paper.ESTIMATED_WALL_S.update({"short": 60.0, "long": 600.0, "huge": 5000.0})
-        R = paper.Run
+        self.saved = dict(runs.ESTIMATED_WALL_S)
+        runs.ESTIMATED_WALL_S.update({"short": 60.0, "long": 600.0, "huge": 5000.0})
+        R = runs.Run
         self.runs = [R("short", FILE, (), "fig3", "mu0.1"), R("huge", FILE, (), "fig3", "mu0.2"),
                      R("long", FILE, (), "fig3", "mu0.3")]
 
     def tearDown(self):
-        paper.ESTIMATED_WALL_S.clear()
-        paper.ESTIMATED_WALL_S.update(self.saved)
+        runs.ESTIMATED_WALL_S.clear()
+        runs.ESTIMATED_WALL_S.update(self.saved)
         super().tearDown()
 
     def execute(self, budget_s):
-        pipe = paper.Pipeline("full", self.runs, self.out, self.results, self.binary, 1, budget_s)
+        pipe = pipeline.Pipeline("full", self.runs, self.out, self.results, self.binary, 1, budget_s)
         logged = io.StringIO()
         with redirect_stdout(logged):
             rc = pipe.execute([r.name for r in self.runs])
@@ -335,9 +334,9 @@ class BudgetPlanner(WithFakeBinary):
 
     def test_finished_digest_replaces_the_estimate(self):
         run = self.runs[1]
-        pipe = paper.Pipeline("full", self.runs, self.out, self.results, self.binary, 1, 60.0)
+        pipe = pipeline.Pipeline("full", self.runs, self.out, self.results, self.binary, 1, 60.0)
         self.assertEqual(pipe.estimate(run), 5000.0)
-        paper.write_digest_files(self.results, run.name, finished_digest(run, wall_s=58.0), {})
+        results.write_digest_files(self.results, run.name, finished_digest(run, wall_s=58.0), {})
         self.assertEqual(pipe.estimate(run), 58.0)  # x 1.15 = 67 s > 60 s
         self.assertEqual(pipe.fits(run), (False, "needs ~1 min, 1 min of the budget left"))
 
@@ -359,8 +358,8 @@ class BudgetPlanner(WithFakeBinary):
 
     def test_a_begun_run_at_its_own_pace(self):
         run = self.runs[1]  # huge: 5000 s in the table; a digest says 100 cycles
-        pipe = paper.Pipeline("full", self.runs, self.out, self.results, self.binary, 1, 60.0)
-        paper.write_digest_files(self.results, run.name, {**finished_digest(run), "state": "stopped",
+        pipe = pipeline.Pipeline("full", self.runs, self.out, self.results, self.binary, 1, 60.0)
+        results.write_digest_files(self.results, run.name, {**finished_digest(run), "state": "stopped",
                                                           "cycles": 100}, {})
         d = os.path.join(self.out, run.name)
         os.makedirs(d)
@@ -385,25 +384,25 @@ class FillFreeCores(WithFakeBinary):
 
     def setUp(self):
         super().setUp()
-        self.saved = dict(paper.ESTIMATED_WALL_S), paper.FILL_MIN_S
-        paper.FILL_MIN_S = 0.5
-        paper.ESTIMATED_WALL_S.update({"prep": 0.4, "cont1": 0.2, "cont2": 0.2, "huge": 5000.0})
+        self.saved = dict(runs.ESTIMATED_WALL_S), pipeline.FILL_MIN_S
+        pipeline.FILL_MIN_S = 0.5
+        runs.ESTIMATED_WALL_S.update({"prep": 0.4, "cont1": 0.2, "cont2": 0.2, "huge": 5000.0})
         os.environ["FAKE_SLOW"] = "prep:1.5,huge:60"
 
     def tearDown(self):
-        paper.ESTIMATED_WALL_S.clear()
-        paper.ESTIMATED_WALL_S.update(self.saved[0])
-        paper.FILL_MIN_S = self.saved[1]
+        runs.ESTIMATED_WALL_S.clear()
+        runs.ESTIMATED_WALL_S.update(self.saved[0])
+        pipeline.FILL_MIN_S = self.saved[1]
         del os.environ["FAKE_SLOW"]
         super().tearDown()
 
-    def execute(self, runs, jobs, budget_s):
-        pipe = paper.Pipeline("full", runs, self.out, self.results, self.binary, jobs, budget_s,
+    def execute(self, chain, jobs, budget_s):
+        pipe = pipeline.Pipeline("full", chain, self.out, self.results, self.binary, jobs, budget_s,
                               fill=True)
         logged = io.StringIO()
         t0 = time.monotonic()
         with redirect_stdout(logged):
-            rc = pipe.execute([r.name for r in runs])
+            rc = pipe.execute([r.name for r in chain])
         return pipe, rc, logged.getvalue(), time.monotonic() - t0
 
     def invocations(self, name):
@@ -411,26 +410,26 @@ class FillFreeCores(WithFakeBinary):
             return fh.read().split()
 
     def test_stopped_at_the_end_of_the_budget(self):
-        R = paper.Run
-        runs = [R("cont1", FILE, (), "fig3", "mu0.1"), R("huge", FILE, (), "fig3", "mu0.2")]
-        pipe, rc, logged, wall = self.execute(runs, 1, 3.0)
+        R = runs.Run
+        chain = [R("cont1", FILE, (), "fig3", "mu0.1"), R("huge", FILE, (), "fig3", "mu0.2")]
+        pipe, rc, logged, wall = self.execute(chain, 1, 3.0)
         self.assertIn("defer  huge", logged)
         self.assertLess(logged.index("run    cont1"), logged.index("fill   huge"), logged)
         self.assertIn("stop   huge: a filler (--fill), stopped at its next cycle boundary: the "
                       "budget has ended", logged)
         self.assertLess(wall, 20.0)  # not its 60 s
         self.assertEqual((pipe.outcome["cont1"], pipe.outcome["huge"]), ("finished", "stopped"))
-        self.assertEqual(paper.run_state(os.path.join(self.out, "huge")), "stopped")
-        self.assertEqual(paper.read_digest(self.results, "huge")["state"], "stopped")
+        self.assertEqual(pipeline.run_state(os.path.join(self.out, "huge")), "stopped")
+        self.assertEqual(results.read_digest(self.results, "huge")["state"], "stopped")
         self.assertEqual(rc, 1)  # not every run finished
 
     def test_a_fitting_run_takes_the_core_back(self):
-        R = paper.Run
-        runs = [R("prep", FILE, (), "fig3", "squares"),
+        R = runs.Run
+        chain = [R("prep", FILE, (), "fig3", "squares"),
                 R("cont1", FILE, (), "fig3", "a", start_from="prep"),
                 R("cont2", FILE, (), "fig3", "b", start_from="prep"),
                 R("huge", FILE, (), "fig3", "c")]
-        pipe, rc, logged, wall = self.execute(runs, 2, 6.0)
+        pipe, rc, logged, wall = self.execute(chain, 2, 6.0)
         # huge fills the second core while prep runs; when prep is done, cont1 takes prep's
         # core and cont2 huge's; then huge resumes until the budget ends.
         self.assertLess(logged.index("fill   huge"), logged.index("done   prep"), logged)

@@ -1,0 +1,435 @@
+"""Executing the runs: the skip rules (decide), the oscillon processes at most -j at a time, the
+--budget planner and --fill, and each run's digest when its process ends."""
+from __future__ import annotations
+
+import ctypes
+import datetime
+import json
+import os
+import shlex
+import signal
+import subprocess
+import time
+import traceback
+from typing import Dict, List, Optional, Sequence, Tuple
+
+from .common import ROOT, finite, log
+from .digest import make_digest
+from .results import DIGEST_JSON, FINAL_STATE_SUFFIX, FINAL_STATE_XZ, read_digest, read_json, sha256_of, store_final_state, unpack_final_state, write_digest_files, write_json_atomic
+from .runs import ESTIMATED_WALL_S, Run
+
+
+DIGEST_REFRESH_S = 600  # a running run's digest is rewritten at most this often
+
+# The planner's estimate for a run begun on this machine: at its own pace once this fraction of its
+# cycles is done (Pipeline.estimate).
+PACE_AFTER = 0.2
+
+# --fill: no filler is started in the last minutes of the budget (a 181,390-grain run needs about
+# one to load its state and a cycle, 70 s, before it can stop at a cycle boundary).
+FILL_MIN_S = 300.0
+
+def _pdeathsig() -> None:
+    """In the child: SIGTERM when the pipeline dies (even by SIGKILL), so that no oscillon is
+    left running unattended in a run directory that the next pipeline would resume."""
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
+def run_state(d: str) -> str:
+    """absent | fresh (a directory to start with --force) | running | stopped | finished |
+    failed."""
+    if not os.path.isdir(d) or not os.path.exists(os.path.join(d, "config.toml")):
+        return "absent"
+    st = read_json(os.path.join(d, "status.json")).get("state", "")
+    if st in ("finished", "failed"):
+        return st
+    if not os.path.exists(os.path.join(d, "checkpoint.bin")):
+        return "fresh"  # killed before its first checkpoint: nothing to resume
+    return st if st in ("running", "stopped") else "stopped"
+
+
+def decide(r: Run, digest: Optional[dict], dir_state: str) -> Tuple[str, str]:
+    """What to do with run r, from its digest and the state of its run directory (run_state):
+    ("resume", "")      a run directory to continue;
+    ("finished", note)  skip it; the note (logged) when its definition has changed since;
+    ("failed", error)   skip it and report it (a failed run would fail again);
+    ("run", "")         start it: no run directory (a stopped or running digest from another
+                        machine is replaced by the new run's own), or ("run-force", "") over a
+                        directory killed before its first checkpoint."""
+    if dir_state in ("running", "stopped"):
+        return "resume", ""
+    state = dir_state if dir_state in ("finished", "failed") else (digest or {}).get("state")
+    if state == "finished":
+        if digest and digest.get("definition") != r.definition():
+            return "finished", (f"finished, but its definition changed since (was "
+                                f"{json.dumps(digest.get('definition'))}, now "
+                                f"{json.dumps(r.definition())}; --redo {r.name} runs it again)")
+        return "finished", ""
+    if state == "failed":
+        return "failed", (digest or {}).get("error", "")
+    return ("run-force" if dir_state == "fresh" else "run"), ""
+
+
+def last_error_line(path: str) -> str:
+    try:
+        with open(path, errors="replace") as fh:
+            lines = [ln.strip() for ln in fh if ln.strip()]
+    except OSError:
+        return ""
+    for ln in reversed(lines):
+        if "error" in ln.lower():
+            return ln[:400]
+    return lines[-1][:400] if lines else ""
+
+
+class Pipeline:
+    def __init__(self, mode: str, runs: List[Run], out: str, results: str, binary: str, jobs: int,
+                 budget_s: Optional[float] = None, fill: bool = False):
+        self.mode, self.runs, self.out, self.binary, self.jobs = mode, runs, out, binary, jobs
+        # --budget: no run is started that would not end before this instant (time.monotonic)
+        self.deadline = None if budget_s is None else time.monotonic() + budget_s
+        # --fill: a core that nothing fitting the budget can use runs one of the runs that do
+        # not fit ("fillers"), stopped (resumable) at the deadline or when a fitting run needs
+        # its core: on a machine that is kept, the next invocation continues it.
+        self.fill = fill and self.deadline is not None
+        self.fillers: Dict[str, bool] = {}  # running fillers -> signalled to stop
+        self.results = results
+        self.by_name = {r.name: r for r in runs}
+        self.dependents = {r.start_from for r in runs if r.start_from}  # runs others start from
+        self.timings_path = os.path.join(out, "timings.json")
+        self.timings = read_json(self.timings_path)
+        self.outcome: Dict[str, str] = {}   # name -> finished | failed | blocked | error | stopped
+        self.messages: Dict[str, str] = {}
+        self.stop = 0                       # signals received
+        self.running: Dict[str, Tuple[subprocess.Popen, float, str, object]] = {}
+        self.started = 0                    # oscillon processes started by this invocation
+        self.digest_at: Dict[str, float] = {}  # when a running run's digest was last written
+
+    def dir(self, r: Run) -> str:
+        return os.path.join(self.out, r.name)
+
+    # --- the budget planner ---------------------------------------------------------------------
+    def estimate(self, r: Run) -> float:
+        """Seconds of wall time r still needs: its finished digest's own wall time where an
+        earlier run of the same definition left one, else ESTIMATED_WALL_S (0 if unknown: the
+        quick mode's runs). A run directory to resume needs the fraction of cycles not done; once
+        PACE_AFTER of them are, at the run's own pace so far (wall_s per cycle of its status),
+        but not below half the table's share (a layer's first cycles can be the cheap ones)."""
+        dg = self.digest(r.name) or {}
+        full = ESTIMATED_WALL_S.get(r.name, 0.0) if self.mode == "full" else 0.0
+        if dg.get("state") == "finished" and finite(dg.get("wall_s")) and \
+                dg.get("definition") == r.definition():
+            full = float(dg["wall_s"])
+        st = read_json(os.path.join(self.dir(r), "status.json"))
+        total = dg.get("cycles") or 0
+        if run_state(self.dir(r)) in ("running", "stopped") and total > 0:
+            done = min(float(st.get("cycle", 0)), total)
+            left = full * (1.0 - done / total)
+            if done >= PACE_AFTER * total and finite(st.get("wall_s")) and st["wall_s"] > 0:
+                left = max(float(st["wall_s"]) / done * (total - done), 0.5 * left)
+            return left
+        return full
+
+    def fits(self, r: Run) -> Tuple[bool, str]:
+        """Whether r, started now, ends within the budget (with a 15% margin for a noisy host)."""
+        if self.deadline is None:
+            return True, ""
+        need, left = 1.15 * self.estimate(r), self.deadline - time.monotonic()
+        return need <= left, f"needs ~{need / 60:.0f} min, {max(left, 0) / 60:.0f} min of the budget left"
+
+    def digest(self, name: str) -> Optional[dict]:
+        return read_digest(self.results, name)
+
+    # --- digests and final states -------------------------------------------------------------
+    def write_digest(self, r: Run, error: str = "") -> Optional[dict]:
+        """(Re)writes r's digest from its run directory; for a finished run that others start
+        from, also stores its final state. Returns the digest (None if it could not be made)."""
+        d = self.dir(r)
+        try:
+            doc, arrays = make_digest(r, d, self.mode)
+            if doc["wall_s"] is None:  # no wall time in status.json: the pipeline's timings
+                tim = self.timings.get(r.name, {}).get("sessions", [])
+                doc["wall_s"] = sum(s["wall_s"] for s in tim) if tim else None
+            if doc["state"] == "failed" or error:
+                doc["error"] = (error or last_error_line(os.path.join(self.out, "logs", r.name + ".log"))
+                                or last_error_line(os.path.join(d, "log.txt")))
+            if r.name in self.dependents and doc["state"] == "finished":
+                doc["final_state"] = self.keep_final_state(r)
+            write_digest_files(self.results, r.name, doc, arrays)
+        except Exception as exc:  # a damaged run directory must not stop the pipeline: report
+            traceback.print_exc()
+            log(f"note   {r.name}: cannot write its digest ({exc})")
+            return None
+        return doc
+
+    def keep_final_state(self, r: Run) -> dict:
+        """The record of r's final state in results/ (digest.json "final_state"), compressed from
+        its checkpoint.bin unless the stored one already is that checkpoint."""
+        ck = os.path.join(self.dir(r), "checkpoint.bin")
+        xz = os.path.join(self.results, r.name, FINAL_STATE_XZ)
+        old = (self.digest(r.name) or {}).get("final_state")
+        if old and os.path.exists(xz) and old.get("sha256") == sha256_of(ck):
+            return old
+        rec = store_final_state(ck, xz)
+        log(f"store  {r.name}: final state ({rec['bytes'] / 1e6:.1f} MB) -> {xz} "
+            f"({rec['xz_bytes'] / 1e6:.1f} MB)")
+        return rec
+
+    def refresh_digests(self) -> None:
+        """At start: a digest for every run directory whose digest is missing or older than its
+        status.json, or whose final state others start from is not stored yet."""
+        for r in self.runs:
+            d = self.dir(r)
+            status = os.path.join(d, "status.json")
+            if not (os.path.exists(status) and os.path.exists(os.path.join(d, "config.json"))):
+                continue
+            dj = os.path.join(self.results, r.name, DIGEST_JSON)
+            stale = not os.path.exists(dj) or os.path.getmtime(dj) < os.path.getmtime(status)
+            state = run_state(d)
+            unstored = (r.name in self.dependents and state == "finished"
+                        and not os.path.exists(os.path.join(self.results, r.name, FINAL_STATE_XZ)))
+            if stale or unstored:
+                log(f"digest {r.name}: from its run directory ({state})")
+                self.write_digest(r)
+
+    def refresh_running(self) -> None:
+        """The digest of a running run from its checkpointed results: at most every
+        and only when a checkpoint came since the last one."""
+        now = time.monotonic()
+        for name in self.running:
+            if now - self.digest_at.get(name, now) < DIGEST_REFRESH_S:
+                continue
+            self.digest_at[name] = now
+            status = os.path.join(self.out, name, "status.json")
+            dj = os.path.join(self.results, name, DIGEST_JSON)
+            if os.path.exists(status) and (not os.path.exists(dj)
+                                           or os.path.getmtime(dj) < os.path.getmtime(status)):
+                self.write_digest(self.by_name[name])
+
+    def initial_state(self, r: Run, waiting: set) -> Tuple[Optional[str], str]:
+        """The path of the state r starts from, and "": the checkpoint of its run directory, or
+        else the final state stored in results/, unpacked and verified. (None, "wait") while that
+        run is still to run in this invocation; (None, why) when r cannot start."""
+        dep = r.start_from
+        if dep in waiting:
+            return None, "wait"
+        dep_dir = os.path.join(self.out, dep)
+        ck = os.path.join(dep_dir, "checkpoint.bin")
+        if run_state(dep_dir) == "finished" and os.path.exists(ck):
+            return ck, ""
+        dd = self.digest(dep) or {}
+        if dd.get("state") != "finished":
+            return None, f"its initial state {dep} did not finish ({dd.get('state', 'not run')})"
+        rec = dd.get("final_state") or {}
+        xz = os.path.join(self.results, dep, FINAL_STATE_XZ)
+        if not rec.get("sha256") or not os.path.exists(xz):
+            return None, f"its initial state {dep} finished, but neither {dep_dir} nor {xz} is here"
+        try:
+            path = unpack_final_state(xz, os.path.join(self.out, dep + FINAL_STATE_SUFFIX),
+                                      rec["sha256"])
+        except ValueError as exc:
+            return None, f"its initial state {dep}: {exc}"
+        log(f"state  {r.name}: starts from {path} (unpacked from {xz}, sha256 checked)")
+        return path, ""
+
+    # --- processes ----------------------------------------------------------------------------
+    def _signal(self, signum, _frame) -> None:
+        self.stop += 1
+        # First signal: one SIGTERM each (checkpoint at the next cycle boundary, exit 3).
+        # A second one: SIGINT again, and oscillon exits at once (resumable from its last
+        # checkpoint), as a second Ctrl-C does to oscillon itself.
+        sig = signal.SIGTERM if self.stop == 1 else signal.SIGINT
+        if self.stop == 1:
+            log(f"signal {signum}: stopping the running oscillon processes at their next cycle "
+                f"boundary (a second signal stops them at once)")
+        for name, (p, *_rest) in self.running.items():
+            if p.poll() is None:
+                try:
+                    p.send_signal(sig)
+                except ProcessLookupError:
+                    pass
+
+    def launch(self, r: Run, action: str, initial_state: Optional[str] = None) -> None:
+        d = self.dir(r)
+        if action == "resume":
+            cmd, kind = [self.binary, "resume", d, "-q"], "resume"
+        else:  # the run file relative to the repository (the cwd): metadata.json records it so
+            cmd = [self.binary, "run", r.file, "-o", d, "-q"]
+            if action == "run-force":
+                cmd.append("--force")
+            for s in r.all_sets(initial_state):
+                cmd += ["--set", s]
+            kind = "run"
+        os.makedirs(os.path.join(self.out, "logs"), exist_ok=True)
+        fh = open(os.path.join(self.out, "logs", r.name + ".log"), "a")
+        fh.write(f"\n### {datetime.datetime.now().isoformat(timespec='seconds')}  "
+                 f"{' '.join(shlex.quote(c) for c in cmd)}\n")
+        fh.flush()
+        self.timings.setdefault(r.name, {"sessions": []})
+        log(f"{kind:6s} {r.name}" + (f" (was {run_state(d)})" if kind == "resume" else "") + ": " +
+            " ".join(shlex.quote(os.path.relpath(c, ROOT) if c.startswith(ROOT) else c)
+                     for c in cmd[1:]))
+        p = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, cwd=ROOT,
+                             preexec_fn=_pdeathsig, start_new_session=True)
+        self.running[r.name] = (p, time.monotonic(), kind, fh)
+        self.digest_at[r.name] = time.monotonic()
+        self.started += 1
+
+    # --- --fill ---------------------------------------------------------------------------------
+    def preemptible(self) -> bool:
+        return any(not sent for sent in self.fillers.values())
+
+    def stop_filler(self, name: str, why: str) -> None:
+        """SIGTERM to a filler: it checkpoints at its next cycle boundary and exits, resumable."""
+        self.fillers[name] = True
+        log(f"stop   {name}: a filler (--fill), stopped at its next cycle boundary: {why}")
+        self.messages[name] = f"a filler (--fill), stopped: {why}; resumable from its run directory"
+        p = self.running[name][0]
+        if p.poll() is None:
+            try:
+                p.send_signal(signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+
+    def fill_free_cores(self, spare: List[Run], waiting: set) -> None:
+        """Starts fillers on the free cores: first a run this machine has already begun (its run
+        directory resumes), then the longest; one whose initial state is not here is skipped.
+        Not in the budget's last FILL_MIN_S."""
+        while spare and len(self.running) < self.jobs and \
+                self.deadline - time.monotonic() > FILL_MIN_S:
+            spare.sort(key=lambda r: (run_state(self.dir(r)) in ("running", "stopped"),
+                                      self.estimate(r)), reverse=True)
+            r = spare.pop(0)
+            action, _ = decide(r, self.digest(r.name), run_state(self.dir(r)))
+            if action not in ("run", "run-force", "resume"):
+                continue
+            init = None
+            if r.start_from and action != "resume":
+                init, why = self.initial_state(r, waiting)
+                if init is None:
+                    continue
+            log(f"fill   {r.name}: a free core and nothing else fits the budget: started to be "
+                f"stopped at its end (resumable on this machine)")
+            self.outcome[r.name] = "stopped"
+            self.messages[r.name] = "a filler (--fill): started to be stopped at the budget's end"
+            self.launch(r, action, init)
+            self.fillers[r.name] = False
+
+    def reap(self, name: str) -> None:
+        """A process has ended: its timing, its outcome, and at once the run's digest."""
+        p, t0, kind, fh = self.running.pop(name)
+        wall = time.monotonic() - t0
+        fh.close()
+        rc = p.returncode
+        rec = self.timings.setdefault(name, {"sessions": []})
+        rec["sessions"].append({"kind": kind, "wall_s": round(wall, 3), "rc": rc,
+                                "ended": datetime.datetime.now().isoformat(timespec="seconds")})
+        write_json_atomic(self.timings_path, self.timings)
+        state = run_state(os.path.join(self.out, name))
+        if rc == 0 and state == "finished":
+            self.outcome[name] = "finished"
+            self.messages.pop(name, None)  # a filler that finished after all
+            log(f"done   {name}: finished in {wall:.1f} s")
+        elif rc == 3 or state == "stopped":
+            self.outcome[name] = "stopped"
+            log(f"stop   {name}: stopped after {wall:.1f} s (resumable)")
+        elif rc in (130, -signal.SIGINT, -signal.SIGTERM) and self.stop:
+            self.outcome[name] = "stopped"
+            log(f"stop   {name}: interrupted after {wall:.1f} s (resumable from its last checkpoint)")
+        else:
+            self.outcome[name] = "failed" if state == "failed" else "error"
+            msg = last_error_line(os.path.join(self.out, "logs", name + ".log"))
+            self.messages[name] = msg
+            log(f"FAIL   {name}: exit status {rc} after {wall:.1f} s: {msg}")
+        if state != "absent":
+            self.write_digest(self.by_name[name], error=self.messages.get(name, ""))
+
+    def execute(self, selected: Sequence[str]) -> int:
+        """Runs the runs named in `selected` (in the order of the mode's list); 0 when every one
+        of them finished."""
+        os.makedirs(self.out, exist_ok=True)
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self._signal)
+        pending = [r for r in self.runs if r.name in selected]
+        if self.deadline is not None:  # the runs begun on this machine first (their work here
+            # counts only once they finish), then longest first: the cores stay busy to the end
+            pending.sort(key=lambda r: (run_state(self.dir(r)) not in ("running", "stopped"),
+                                        -self.estimate(r)))
+        last_progress = time.monotonic()
+        spare: List[Run] = []  # --fill: the runs that did not fit, to keep a free core busy
+        while pending or self.running or (self.fill and spare and not self.stop and
+                                          self.deadline - time.monotonic() > FILL_MIN_S):
+            for r in list(pending):
+                if self.stop or (len(self.running) >= self.jobs and not self.preemptible()):
+                    break
+                action, note = decide(r, self.digest(r.name), run_state(self.dir(r)))
+                if action == "finished":
+                    self.outcome[r.name] = "finished"
+                    if note:
+                        log(f"note   {r.name}: {note}")
+                    pending.remove(r)
+                    continue
+                if action == "failed":
+                    self.outcome[r.name] = "failed"
+                    self.messages[r.name] = note
+                    log(f"FAIL   {r.name}: failed in an earlier session (not retried; --redo "
+                        f"{r.name} starts it afresh): {note}")
+                    pending.remove(r)
+                    continue
+                init = None
+                if r.start_from and action != "resume":
+                    init, why = self.initial_state(r, {p.name for p in pending} | set(self.running))
+                    if why == "wait":
+                        continue
+                    if init is None:
+                        self.outcome[r.name] = "blocked"
+                        self.messages[r.name] = why
+                        log(f"skip   {r.name}: {why}")
+                        pending.remove(r)
+                        continue
+                ok, why = self.fits(r)
+                if not ok:  # the budget only shrinks: it will not fit later either
+                    self.outcome[r.name] = "deferred"
+                    self.messages[r.name] = f"not started: {why} (--budget)"
+                    log(f"defer  {r.name}: {why}")
+                    pending.remove(r)
+                    if self.fill:
+                        spare.append(r)
+                    continue
+                if len(self.running) >= self.jobs:  # a filler holds the core r needs
+                    self.stop_filler(next(n for n, sent in self.fillers.items() if not sent),
+                                     f"its core is needed by {r.name}")
+                    break
+                pending.remove(r)
+                self.launch(r, action, init)
+            if self.fill and not self.stop:
+                self.fill_free_cores(spare, {p.name for p in pending} | set(self.running))
+            if self.stop and not self.running:
+                break
+            for name in list(self.running):
+                if self.running[name][0].poll() is not None:
+                    self.reap(name)
+                    if self.fillers.pop(name, None) is not None and self.fill and \
+                            self.outcome.get(name) == "stopped" and self.deadline > time.monotonic():
+                        spare.append(self.by_name[name])  # preempted: it may fill a core again
+            if self.fill and time.monotonic() >= self.deadline:
+                for name, sent in list(self.fillers.items()):
+                    if not sent:
+                        self.stop_filler(name, "the budget has ended")
+            self.refresh_running()
+            if self.running and time.monotonic() - last_progress > 60:
+                last_progress = time.monotonic()
+                parts = []
+                for name in self.running:
+                    s = read_json(os.path.join(self.out, name, "status.json"))
+                    parts.append(f"{name} (checkpoint at cycle {s.get('cycle', '?')})")
+                log("running: " + ", ".join(parts))
+            time.sleep(0.25)
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_DFL)
+        if self.stop:
+            return 3
+        return 0 if all(self.outcome.get(n) == "finished" for n in selected) else 1

@@ -1,0 +1,198 @@
+"""What lasts: the results directory (per run digest.json, digest.h5, final_state.bin.xz), written
+atomically, and the final states runs start from."""
+from __future__ import annotations
+
+import hashlib
+import json
+import lzma
+import math
+import os
+import shutil
+from typing import Dict, Optional
+
+import numpy as np
+
+from .common import ROOT, nan
+
+
+DIGEST_JSON, DIGEST_H5, FINAL_STATE_XZ = "digest.json", "digest.h5", "final_state.bin.xz"
+FINAL_STATE_SUFFIX = ".final_state.bin"  # <out>/<run>.final_state.bin: an unpacked final state
+
+
+def read_json(path: str) -> dict:
+    try:
+        with open(path) as fh:
+            return json.load(fh)
+    except (OSError, ValueError):
+        return {}
+
+
+def _tmp(path: str) -> str:
+    """A temporary name beside path, this process's own (a --no-run beside a pipeline may write
+    the same digest)."""
+    return f"{path}.{os.getpid()}.tmp"
+
+
+def _fsync_replace(tmp: str, path: str) -> None:
+    with open(tmp, "rb") as fh:
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def write_json_atomic(path: str, data) -> None:
+    """Stable JSON (sorted keys, indent 1: readable git diffs), written to a temporary file and
+    renamed into place."""
+    tmp = _tmp(path)
+    with open(tmp, "w") as fh:
+        json.dump(data, fh, indent=1, sort_keys=True)
+        fh.write("\n")
+    _fsync_replace(tmp, path)
+
+
+def write_h5_atomic(path: str, arrays: Dict[str, np.ndarray]) -> None:
+    """Datasets named like "hydro/nu", gzip-compressed (shuffled), without time stamps (an
+    unchanged array rewrites the same bytes)."""
+    import h5py
+    tmp = _tmp(path)
+    with h5py.File(tmp, "w") as f:
+        for name, a in sorted(arrays.items()):
+            a = np.asarray(a)
+            packed = dict(compression="gzip", compression_opts=9, shuffle=True) if a.size > 1 else {}
+            f.create_dataset(name, data=a, track_times=False, **packed)
+    _fsync_replace(tmp, path)
+
+
+def for_display(a: np.ndarray) -> np.ndarray:
+    """An array the figures only draw: whole numbers (column densities count grains) as uint8
+    or uint16, losslessly; other values as float16 (3 significant digits)."""
+    a = np.asarray(a)
+    if a.size and np.all(np.isfinite(a)) and np.all(a == np.round(a)) and a.min() >= 0:
+        return a.astype(np.uint8 if a.max() < 256 else np.uint16)
+    return a.astype(np.float16)
+
+
+def as_f32(a: np.ndarray) -> np.ndarray:
+    return np.asarray(a, dtype=np.float32)
+
+
+def sha256_of(path: str) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def store_final_state(checkpoint: str, dest_xz: str) -> dict:
+    """Compresses a run's final checkpoint (lzma) to dest_xz; returns its record for the run's
+    digest.json: file, sha256 and size of the checkpoint itself, size compressed."""
+    os.makedirs(os.path.dirname(dest_xz), exist_ok=True)
+    tmp = _tmp(dest_xz)
+    with open(checkpoint, "rb") as src, lzma.open(tmp, "wb") as dst:
+        shutil.copyfileobj(src, dst, 1 << 20)
+    _fsync_replace(tmp, dest_xz)
+    return {"file": FINAL_STATE_XZ, "sha256": sha256_of(checkpoint),
+            "bytes": os.path.getsize(checkpoint), "xz_bytes": os.path.getsize(dest_xz)}
+
+
+def unpack_final_state(src_xz: str, dest: str, sha256: str) -> str:
+    """The final state src_xz unpacked to dest and checked against sha256 (a dest that already
+    matches is kept); returns dest. ValueError when the content does not match (a damaged or
+    replaced file: the dependent run must not start from it)."""
+    if os.path.exists(dest) and sha256_of(dest) == sha256:
+        return dest
+    tmp = _tmp(dest)
+    try:
+        with lzma.open(src_xz, "rb") as src, open(tmp, "wb") as dst:
+            shutil.copyfileobj(src, dst, 1 << 20)
+    except (lzma.LZMAError, EOFError) as exc:  # damaged or truncated
+        os.remove(tmp)
+        raise ValueError(f"{src_xz} is damaged: {exc}") from exc
+    got = sha256_of(tmp)
+    if got != sha256:
+        os.remove(tmp)
+        raise ValueError(f"{src_xz} unpacks to sha256 {got[:12]}…, its digest says {sha256[:12]}…")
+    _fsync_replace(tmp, dest)
+    return dest
+
+
+def initial_state_run(path: str) -> str:
+    """The run named by an initial-state path as the pipeline passes it: <out>/<run> (a run
+    directory), <out>/<run>/checkpoint.bin or <out>/<run>.final_state.bin."""
+    p = os.path.normpath(path)
+    base = os.path.basename(p)
+    if base == "checkpoint.bin":
+        return os.path.basename(os.path.dirname(p))
+    if base.endswith(FINAL_STATE_SUFFIX):
+        return base[:-len(FINAL_STATE_SUFFIX)]
+    return base
+
+
+def recorded_definition(meta: dict) -> dict:
+    """The definition (Run.definition) of the run a directory holds, from what oscillon recorded
+    in its metadata.json: the run file (relative to the repository when it lies in it) and the
+    --set overrides, the initial state by run name."""
+    f = meta.get("run_file", "")
+    if os.path.isabs(f) and os.path.commonpath([f, ROOT]) == ROOT:
+        f = os.path.relpath(f, ROOT)
+    sets, init = [], None
+    for s in meta.get("overrides", []):
+        key, _, value = s.partition("=")
+        if key == "system.initial_state":
+            init = initial_state_run(value)
+        else:
+            sets.append(s)
+    return {"file": f, "sets": sets, "initial_state": init}
+
+
+def read_digest(results: str, name: str) -> Optional[dict]:
+    doc = read_json(os.path.join(results, name, DIGEST_JSON))
+    return doc or None
+
+
+def write_digest_files(results: str, name: str, doc: dict, arrays: Dict[str, np.ndarray]) -> None:
+    """digest.h5 first, then digest.json (which names its arrays): a reader never finds a JSON
+    that promises arrays not yet there. A digest without arrays removes a stale digest.h5."""
+    d = os.path.join(results, name)
+    os.makedirs(d, exist_ok=True)
+    h5 = os.path.join(d, DIGEST_H5)
+    if arrays:
+        write_h5_atomic(h5, arrays)
+    elif os.path.exists(h5):
+        os.remove(h5)
+    doc["arrays"] = sorted(arrays)
+    write_json_atomic(os.path.join(d, DIGEST_JSON), jsonable(doc))
+
+
+def read_digest_arrays(results: str, name: str) -> Dict[str, np.ndarray]:
+    path = os.path.join(results, name, DIGEST_H5)
+    if not os.path.exists(path):
+        return {}
+    import h5py
+    out: Dict[str, np.ndarray] = {}
+    with h5py.File(path, "r") as f:
+        f.visititems(lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) else None)
+    return out
+
+
+def nan_for_null(o):
+    """A digest's analysis as it was computed: JSON has no NaN (jsonable writes null)."""
+    if isinstance(o, dict):
+        return {k: nan_for_null(v) for k, v in o.items()}
+    if isinstance(o, list):
+        return [nan_for_null(v) for v in o]
+    return nan() if o is None else o
+
+
+def jsonable(o):
+    if isinstance(o, dict):
+        return {str(k): jsonable(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [jsonable(v) for v in o]
+    if isinstance(o, (np.floating, float)):
+        return float(o) if math.isfinite(float(o)) else None
+    if isinstance(o, (np.integer,)):
+        return int(o)
+    if isinstance(o, np.bool_):
+        return bool(o)
+    return o
