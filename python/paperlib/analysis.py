@@ -24,8 +24,11 @@ from .runs import FIG3_MU_W, Run
 
 
 # --- Fig. 1 (report time) --------------------------------------------------------------------
-def amplitude_at_reduced(rows: List[dict], gc: float, eps: float) -> float:
-    up = sorted([r for r in rows if r["dir"] > 0 and r["complete"]], key=lambda r: r["Gamma"])
+def amplitude_at_reduced(rows: List[dict], gc: float, eps: float, direction: int = 1) -> float:
+    """The mean amplitude at Gamma = gc (1 + eps), interpolated linearly between the stages of
+    one branch (direction 1: increasing Gamma, -1: decreasing); nan outside the branch."""
+    up = sorted([r for r in rows if r["dir"] == direction and r["complete"]],
+                key=lambda r: r["Gamma"])
     if not finite(gc) or len(up) < 2:
         return nan()
     g = np.array([r["Gamma"] for r in up])
@@ -55,6 +58,12 @@ def report_fig1(digests: Dict[str, dict]) -> dict:
             if finite(a_fr) and finite(a_fl) and a_fr > 0:
                 res["amp_ratio"][f"{eps:.1f}"] = {"frictional": a_fr, "frictionless": a_fl,
                                                   "ratio": a_fl / a_fr}
+            # the same on the decreasing branches (the same Gamma_c), for comparison
+            d_fr = amplitude_at_reduced(fr["rows"], fr["Gamma_c"], eps, -1)
+            d_fl = amplitude_at_reduced(fl["rows"], fl["Gamma_c"], eps, -1)
+            if finite(d_fr) and finite(d_fl) and d_fr > 0:
+                res.setdefault("amp_ratio_down", {})[f"{eps:.1f}"] = {
+                    "frictional": d_fr, "frictionless": d_fl, "ratio": d_fl / d_fr}
     # Amplitudes at a common Gamma (the quick mode's weaker fact).
     res["common"] = {}
     if fr and fl:

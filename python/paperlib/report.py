@@ -249,7 +249,10 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
             vals = [v["ratio"] for v in f1["amp_ratio"].values()]
             R.compare("amplitude frictionless / frictional at equal (Γ−Γ_c)/Γ_c", "≈ 2",
                       txt, bool(np.all(np.array(vals) > 1.5)) if vals else None,
-                      note="interpolated on the increasing branches", tol="> 1.5")
+                      note="interpolated on the increasing branches" + (
+                          "; on the decreasing ones " + ", ".join(
+                              f"ε = {k}: {v['ratio']:.2f}" for k, v in f1["amp_ratio_down"].items())
+                          if f1.get("amp_ratio_down") else ""), tol="> 1.5")
         if fr and fl and finite(fr.get("rel_fluct", nan())) and finite(fl.get("rel_fluct", nan())):
             R.compare("amplitude fluctuates more without friction", "yes",
                       f"relative std {fl['rel_fluct']:.2f} (frictionless) vs {fr['rel_fluct']:.2f}",
