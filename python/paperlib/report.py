@@ -5,7 +5,7 @@ from __future__ import annotations
 import datetime
 import math
 import os
-from typing import Dict, List, Optional
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -74,6 +74,16 @@ def pipeline_wall_text(pipe: "Pipeline", wall: float) -> str:
     return this + "."
 
 
+# The order of the cases in the Fig. 3 and Fig. 4 tables: as the paper tells them.
+CASE_ORDER = ("squares", "a", "b", "c", *(f"mu{mu}" for mu in FIG3_MU_W), "e0w0.1",
+              "walls-squares", "walls-b", "smoothwalls-squares", "smoothwalls-b",
+              "flat-e03", "a-e03", "b-e03", "c-e03")
+
+
+def case_order(v: str) -> Tuple[int, str]:
+    return (CASE_ORDER.index(v) if v in CASE_ORDER else len(CASE_ORDER), v)
+
+
 def fig3_order_section(f: Dict[str, dict], paper_text: Dict[str, str], R: "Report") -> List[str]:
     """Fig. 3's verdicts from the local square order (order_kept): the table, the comparisons
     with the paper (squares at t = 0; kept in (a), lost in (b), (c), e0_w = 0.1 and with
@@ -95,7 +105,7 @@ def fig3_order_section(f: Dict[str, dict], paper_text: Dict[str, str], R: "Repor
                    f"{'square-ordered' if ok else 'not square-ordered'} |")
         R.compare(f"fig3 ({prep}): local square order at t = 0", "stable squares", fnum(ref),
                   ok if finite(ref) else None, tol=f"ordered: ≥ {ORDERED_PSI4:.2f}")
-    for v in sorted(f):
+    for v in sorted(f, key=case_order):
         if v.endswith("squares") or not f[v]:
             continue
         prep = f.get(FIG3_PREPARATION.get(v, "squares"))
@@ -458,7 +468,7 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
                 "whatever its orientation, 0.44 (0.36) for random points; second-half means.", "",
                 "| case | paper | labels (all) | labels (2nd half) | ψ2 | ψ4 | ψ6 | ψ4 loc | ψ6 loc | contrast | λ / σ |",
                 "|---|---|---|---|---|---|---|---|---|---|---|"]
-        for v in sorted(f):
+        for v in sorted(f, key=case_order):
             p = f[v]
             if not p:
                 continue
