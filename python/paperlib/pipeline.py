@@ -278,6 +278,15 @@ class Pipeline:
         self.digest_at[r.name] = time.monotonic()
         self.started += 1
 
+    def progress(self, name: str) -> str:
+        """A running run's last checkpoint (cycle of all) and when it should end (estimate)."""
+        st = read_json(os.path.join(self.out, name, "status.json"))
+        total = (self.digest(name) or {}).get("cycles")
+        left = self.estimate(self.by_name[name])
+        end = (datetime.datetime.now() + datetime.timedelta(seconds=left)).strftime("%H:%M")
+        return (f"{name} (checkpoint at cycle {st.get('cycle', '?')}" +
+                (f" of {total}" if total else "") + (f", ends ~{end}" if left > 0 else "") + ")")
+
     # --- --fill ---------------------------------------------------------------------------------
     def preemptible(self) -> bool:
         return any(not sent for sent in self.fillers.values())
@@ -422,11 +431,7 @@ class Pipeline:
             self.refresh_running()
             if self.running and time.monotonic() - last_progress > 60:
                 last_progress = time.monotonic()
-                parts = []
-                for name in self.running:
-                    s = read_json(os.path.join(self.out, name, "status.json"))
-                    parts.append(f"{name} (checkpoint at cycle {s.get('cycle', '?')})")
-                log("running: " + ", ".join(parts))
+                log("running: " + ", ".join(self.progress(name) for name in self.running))
             time.sleep(0.25)
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, signal.SIG_DFL)
