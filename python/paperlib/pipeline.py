@@ -21,8 +21,8 @@ from .runs import ESTIMATED_WALL_S, Run
 
 DIGEST_REFRESH_S = 600  # a running run's digest is rewritten at most this often
 
-# The planner's estimate for a run begun on this machine: at its own pace once this fraction of its
-# cycles is done (Pipeline.estimate).
+# The planner's estimate for a run begun on this machine: at its own pace, where that is slower than
+# the table's, once this fraction of its cycles is done (Pipeline.estimate).
 PACE_AFTER = 0.2
 
 # --fill: no filler is started in the last minutes of the budget (a 181,390-grain run needs about
@@ -115,9 +115,11 @@ class Pipeline:
     def estimate(self, r: Run) -> float:
         """Seconds of wall time r still needs: its finished digest's own wall time where an
         earlier run of the same definition left one, else ESTIMATED_WALL_S (0 if unknown: the
-        quick mode's runs). A run directory to resume needs the fraction of cycles not done; once
-        PACE_AFTER of them are, at the run's own pace so far (wall_s per cycle of its status),
-        but not below half the table's share (a layer's first cycles can be the cheap ones)."""
+        quick mode's runs). A run directory to resume needs the fraction of cycles not done, or,
+        once PACE_AFTER of them are, more if its own pace so far (wall_s per cycle of its
+        status) says so; never less: a layer's first cycles are often its cheapest (fig3-squares:
+        41 s per cycle over the first 29, 81 over the rest), and a run that overruns the session
+        is lost where one deferred still fills a core (--fill)."""
         dg = self.digest(r.name) or {}
         full = ESTIMATED_WALL_S.get(r.name, 0.0) if self.mode == "full" else 0.0
         if dg.get("state") == "finished" and finite(dg.get("wall_s")) and \
@@ -129,7 +131,7 @@ class Pipeline:
             done = min(float(st.get("cycle", 0)), total)
             left = full * (1.0 - done / total)
             if done >= PACE_AFTER * total and finite(st.get("wall_s")) and st["wall_s"] > 0:
-                left = max(float(st["wall_s"]) / done * (total - done), 0.5 * left)
+                left = max(float(st["wall_s"]) / done * (total - done), left)
             return left
         return full
 

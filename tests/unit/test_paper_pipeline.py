@@ -371,10 +371,10 @@ class BudgetPlanner(WithFakeBinary):
                 json.dump({"state": "stopped", "cycle": cycle, "wall_s": wall_s}, fh)
         status(10, 100.0)   # 10% done: the table's share, 4500 s
         self.assertAlmostEqual(pipe.estimate(run), 4500.0)
-        status(40, 1600.0)  # 40%: its pace, 40 s per cycle for 60 cycles (the table: 3000 s)
-        self.assertAlmostEqual(pipe.estimate(run), 2400.0)
-        status(40, 100.0)   # a pace that would give 150 s: not below half the table's 3000 s
-        self.assertAlmostEqual(pipe.estimate(run), 1500.0)
+        status(40, 3200.0)  # 40%: its pace, 80 s per cycle for 60 cycles (the table: 3000 s)
+        self.assertAlmostEqual(pipe.estimate(run), 4800.0)
+        status(40, 100.0)   # a faster pace (150 s) does not lower the table's 3000 s
+        self.assertAlmostEqual(pipe.estimate(run), 3000.0)
 
 
 class FillFreeCores(WithFakeBinary):
