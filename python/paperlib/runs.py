@@ -181,10 +181,11 @@ def fig4_e03_runs() -> List[Run]:
 # cycle; the 60-cycle continuations and the walled boxes alike). The runs last made in sessions
 # 3-5 (paper/history/REPORT-2026-12-15.md), on older binaries, at OLD_BINARY of their wall time:
 # the seven runs made on both took 0.33-0.83 of their old wall time in session 6 (fig3-squares
-# 0.83, sec4c-b-frictional 0.78, the others 0.33-0.63), so 0.8 errs on the long side. The e0 = 0.3
+# 0.83, sec4c-b-frictional 0.78, the others 0.33-0.63), and fig4-a 0.63 in session 7 (4,402 s
+# against 6,962 s, the same 1.94e9 collisions): 0.65 for the 65,500-grain runs. The e0 = 0.3
 # chain from fig4-a-e03's old partial run: 2,584 s for 18 flat cycles (144 s per cycle; after the
 # switch assumed 120 s per cycle).
-OLD_BINARY = 0.8
+OLD_BINARY = 0.65
 FIG3_CYCLE_S = 70.0
 E03_FLAT_CYCLE_S, E03_SWITCHED_CYCLE_S = OLD_BINARY * 144.0, OLD_BINARY * 120.0
 ESTIMATED_WALL_S = {
