@@ -177,8 +177,10 @@ def fig4_e03_runs() -> List[Run]:
 # What each full-mode run costs: seconds of wall time on this 2-core machine with two runs at a
 # time, the --budget planner's input. A finished run's own digest, where there is one, replaces the
 # estimate (Pipeline.estimate). Where session 6 made the run, its wall time; the 181,390-grain
-# runs from its fig3-squares and fig3-walls-squares, 6,947 s and 6,734 s for 100 cycles (70 s per
-# cycle; the 60-cycle continuations and the walled boxes alike). The runs last made in sessions
+# preparations from its fig3-squares and fig3-walls-squares, 6,947 s and 6,734 s for 100 cycles
+# (70 s per cycle; fig3-smoothwalls-squares took 4,708 s in session 7), the 60-cycle
+# continuations from session 7's fig3-a, 3,763 s (63 s per cycle, beside another 181,390-grain
+# run most of the time). The runs last made in sessions
 # 3-5 (paper/history/REPORT-2026-12-15.md), on older binaries, at OLD_BINARY of their wall time:
 # the seven runs made on both took 0.33-0.83 of their old wall time in session 6 (fig3-squares
 # 0.83, sec4c-b-frictional 0.78, the others 0.33-0.63), and fig4-a 0.63 in session 7 (4,402 s
@@ -186,7 +188,7 @@ def fig4_e03_runs() -> List[Run]:
 # chain from fig4-a-e03's old partial run: 2,584 s for 18 flat cycles (144 s per cycle; after the
 # switch assumed 120 s per cycle).
 OLD_BINARY = 0.65
-FIG3_CYCLE_S = 70.0
+FIG3_PREPARATION_CYCLE_S, FIG3_CONTINUATION_CYCLE_S = 70.0, 63.0
 E03_FLAT_CYCLE_S, E03_SWITCHED_CYCLE_S = OLD_BINARY * 144.0, OLD_BINARY * 120.0
 ESTIMATED_WALL_S = {
     "fig5-frictional": 61, "fig5-frictionless": 31, "fig2": 264,
@@ -195,8 +197,9 @@ ESTIMATED_WALL_S = {
     "sec4c-b-frictional": 543, "sec4c-b-frictionless": 272, "sec4c-b-frictionless-e05": 392,
     **{n: OLD_BINARY * s for n, s in (("sec4c-a-frictional", 3000), ("fig4-a", 6962),
                                       ("fig4-b", 2910), ("fig4-c", 3414))},
-    **{n: 100 * FIG3_CYCLE_S for n in ("fig3-squares", "fig3-walls-squares", "fig3-smoothwalls-squares")},
-    **{n: 60 * FIG3_CYCLE_S for n in ("fig3-a", "fig3-b", "fig3-c", "fig3-e01", "fig3-walls-b",
+    **{n: 100 * FIG3_PREPARATION_CYCLE_S for n in ("fig3-squares", "fig3-walls-squares",
+                                                   "fig3-smoothwalls-squares")},
+    **{n: 60 * FIG3_CONTINUATION_CYCLE_S for n in ("fig3-a", "fig3-b", "fig3-c", "fig3-e01", "fig3-walls-b",
                                       "fig3-smoothwalls-b", *(f"fig3-mu{mu}" for mu in FIG3_MU_W))},
     "fig4-flat-e03": 20 * E03_FLAT_CYCLE_S,
     **{f"fig4-{v}-e03": 60 * E03_SWITCHED_CYCLE_S for v in "abc"},
