@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from oscillon_io import PATTERN_LABELS
 
 from .common import DPI, finite, log, nan
-from .digest import NU_T, fig2_frames, local_wander
+from .digest import NU_T, bond_order, fig2_frames, local_wander, pattern_peaks
 from .results import nan_for_null, read_digest, read_digest_arrays
 from .runs import FIG3_MU_W, Run
 
@@ -398,6 +398,13 @@ def snapshot_grid(rows: List[Tuple[str, dict, Dict[str, np.ndarray]]], path: str
                       extent=[0, Lx, 0, Ly], interpolation="nearest")
             t = int(a["snapshots/t"][j])
             loc = local.get(t) if local_order else None
+            lam = (dg.get("analysis") or {}).get("pattern_wavelength")
+            if local_order and loc is None and finite(lam) and lam > 0:
+                # a frame the order series leaves out (a continuation's t = 0: its preparation's
+                # last state): the same measure, at the run's mean wavelength
+                walls = "walls" in str(dg.get("variant", ""))
+                loc = bond_order(pattern_peaks(a["snapshots/column_density"][j].astype(float), Lx,
+                                               Ly, lam), Lx, Ly, 4, lam if walls else 0.0)
             if loc is not None and finite(loc):  # Fig. 3's measure (the label is the global one)
                 ax.set_title(f"t = {t}T\n[local square order {loc:.2f}]", fontsize=7)
             else:
