@@ -39,7 +39,7 @@ longest first, and a run is started only if its estimated wall time (ESTIMATED_W
 wall time of its own finished digest; Pipeline.estimate) plus 15% ends within MINUTES of the
 start; the others are "deferred" to the next invocation.
 With --fill, a core that no fitting run can use runs a deferred one anyway (one begun on this
-machine first, then the longest) and stops it, resumable, at its next cycle boundary when the
+machine first, then the shortest: the likeliest to finish) and stops it, resumable, at its next cycle boundary when the
 budget ends or when a fitting run needs the core: where the machine (and paper/out/) is kept
 until the next invocation, nothing of a core's time is lost.
 
@@ -121,7 +121,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--fill", action="store_true",
                     help="with --budget: a core that no run fitting the budget can use runs one "
                          "of the deferred runs anyway (a run begun on this machine first, then "
-                         "the longest), stopped at its next cycle boundary when the budget ends "
+                         "the shortest), stopped at its next cycle boundary when the budget ends "
                          "or a fitting run needs the core; resumable where the run directory "
                          "survives (the same machine), else lost")
     a = ap.parse_args(argv)

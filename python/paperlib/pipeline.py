@@ -307,12 +307,14 @@ class Pipeline:
 
     def fill_free_cores(self, spare: List[Run], waiting: set) -> None:
         """Starts fillers on the free cores: first a run this machine has already begun (its run
-        directory resumes), then the longest; one whose initial state is not here is skipped.
-        Not in the budget's last FILL_MIN_S."""
+        directory resumes), then the shortest, each time the one with the least left to do: the
+        likeliest to finish after all where its estimate errs on the long side (they do, by
+        design). One whose initial state is not here is skipped. Not in the budget's last
+        FILL_MIN_S."""
         while spare and len(self.running) < self.jobs and \
                 self.deadline - time.monotonic() > FILL_MIN_S:
-            spare.sort(key=lambda r: (run_state(self.dir(r)) in ("running", "stopped"),
-                                      self.estimate(r)), reverse=True)
+            spare.sort(key=lambda r: (run_state(self.dir(r)) not in ("running", "stopped"),
+                                      self.estimate(r)))
             r = spare.pop(0)
             action, _ = decide(r, self.digest(r.name), run_state(self.dir(r)))
             if action not in ("run", "run-force", "resume"):

@@ -386,8 +386,9 @@ class FillFreeCores(WithFakeBinary):
         super().setUp()
         self.saved = dict(runs.ESTIMATED_WALL_S), pipeline.FILL_MIN_S
         pipeline.FILL_MIN_S = 0.5
-        runs.ESTIMATED_WALL_S.update({"prep": 0.4, "cont1": 0.2, "cont2": 0.2, "huge": 5000.0})
-        os.environ["FAKE_SLOW"] = "prep:1.5,huge:60"
+        runs.ESTIMATED_WALL_S.update({"prep": 0.4, "cont1": 0.2, "cont2": 0.2, "huge": 5000.0,
+                                      "long": 600.0})
+        os.environ["FAKE_SLOW"] = "prep:1.5,huge:60,long:60"
 
     def tearDown(self):
         runs.ESTIMATED_WALL_S.clear()
@@ -422,6 +423,14 @@ class FillFreeCores(WithFakeBinary):
         self.assertEqual(pipeline.run_state(os.path.join(self.out, "huge")), "stopped")
         self.assertEqual(results.read_digest(self.results, "huge")["state"], "stopped")
         self.assertEqual(rc, 1)  # not every run finished
+
+    def test_the_shortest_fills_first(self):
+        R = runs.Run
+        chain = [R("huge", FILE, (), "fig3", "mu0.2"), R("long", FILE, (), "fig3", "mu0.3")]
+        pipe, rc, logged, wall = self.execute(chain, 1, 2.0)
+        self.assertIn("fill   long", logged)  # 600 s left to do against 5000 s
+        self.assertNotIn("fill   huge", logged)
+        self.assertEqual(pipe.outcome["long"], "stopped")
 
     def test_a_fitting_run_takes_the_core_back(self):
         R = runs.Run
