@@ -24,15 +24,19 @@ from .runs import FIG3_MU_W, Run
 
 
 # --- Fig. 1 (report time) --------------------------------------------------------------------
-def amplitude_at_reduced(rows: List[dict], gc: float, eps: float, direction: int = 1) -> float:
-    """The mean amplitude at Gamma = gc (1 + eps), interpolated linearly between the stages of
-    one branch (direction 1: increasing Gamma, -1: decreasing); nan outside the branch."""
+def amplitude_at_reduced(rows: List[dict], gc: float, eps: float, direction: int = 1,
+                         key: str = "amp") -> float:
+    """The mean amplitude (rows' `key`) at Gamma = gc (1 + eps), interpolated linearly between
+    the stages of one branch (direction 1: increasing Gamma, -1: decreasing); nan outside the
+    branch or where a stage lacks `key`."""
     up = sorted([r for r in rows if r["dir"] == direction and r["complete"]],
                 key=lambda r: r["Gamma"])
+    if any(key not in r for r in up):
+        return nan()
     if not finite(gc) or len(up) < 2:
         return nan()
     g = np.array([r["Gamma"] for r in up])
-    a = np.array([r["amp"] for r in up])
+    a = np.array([r[key] for r in up])
     x = gc * (1 + eps)
     if x < g[0] or x > g[-1]:
         return nan()
@@ -58,12 +62,17 @@ def report_fig1(digests: Dict[str, dict]) -> dict:
             if finite(a_fr) and finite(a_fl) and a_fr > 0:
                 res["amp_ratio"][f"{eps:.1f}"] = {"frictional": a_fr, "frictionless": a_fl,
                                                   "ratio": a_fl / a_fr}
-            # the same on the decreasing branches (the same Gamma_c), for comparison
-            d_fr = amplitude_at_reduced(fr["rows"], fr["Gamma_c"], eps, -1)
-            d_fl = amplitude_at_reduced(fl["rows"], fl["Gamma_c"], eps, -1)
-            if finite(d_fr) and finite(d_fl) and d_fr > 0:
-                res.setdefault("amp_ratio_down", {})[f"{eps:.1f}"] = {
-                    "frictional": d_fr, "frictionless": d_fl, "ratio": d_fl / d_fr}
+            # the same on the decreasing branches (the same Gamma_c), and on the mass profile
+            # (amp_mass: the y-averaged column density's most intense mode over its mean), for
+            # comparison
+            for out_key, direction, key in (("amp_ratio_down", -1, "amp"),
+                                            ("amp_ratio_mass", 1, "amp_mass"),
+                                            ("amp_ratio_mass_down", -1, "amp_mass")):
+                c_fr = amplitude_at_reduced(fr["rows"], fr["Gamma_c"], eps, direction, key)
+                c_fl = amplitude_at_reduced(fl["rows"], fl["Gamma_c"], eps, direction, key)
+                if finite(c_fr) and finite(c_fl) and c_fr > 0:
+                    res.setdefault(out_key, {})[f"{eps:.1f}"] = {
+                        "frictional": c_fr, "frictionless": c_fl, "ratio": c_fl / c_fr}
     # Amplitudes at a common Gamma (the quick mode's weaker fact).
     res["common"] = {}
     if fr and fl:

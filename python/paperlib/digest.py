@@ -64,6 +64,21 @@ def impact_from_rate(rate: np.ndarray, fraction: float = 0.5) -> float:
 
 
 # --- Fig. 1 (per run) ------------------------------------------------------------------------
+def relative_mode_amplitude(profiles: np.ndarray) -> np.ndarray:
+    """Per row of `profiles` (frames, nx): the amplitude of its most intense Fourier mode
+    (k >= 1; a profile a + b cos(k x + p) gives b) over its mean a. Fig. 1's cross-check on the
+    mass: the same measure as the envelope's, taken on the y-averaged column density, so it does
+    not depend on where the volume fraction drops to 0.2."""
+    p = np.asarray(profiles, dtype=float)
+    mean = p.mean(axis=1)
+    f = np.abs(np.fft.rfft(p - mean[:, None], axis=1)) * (2.0 / p.shape[1])
+    if p.shape[1] % 2 == 0:
+        f[:, -1] /= 2.0  # the Nyquist mode b cos(pi n) has rfft n b, not n b / 2
+    f[:, 0] = 0.0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(mean > 0, f.max(axis=1) / mean, np.nan)
+
+
 def fig1_stages(run: RunDir, n_frames: int) -> List[dict]:
     st = run.strobe()
     rows = []
@@ -78,11 +93,14 @@ def fig1_stages(run: RunDir, n_frames: int) -> List[dict]:
         lam = st["wavelength"][use]
         name = s.name.lower()
         direction = -1 if name.startswith("down") else (1 if name.startswith("up") else 0)
-        rows.append({"stage": s.index, "name": s.name, "Gamma": gamma_round(s.Gamma),
-                     "dir": direction, "frames": int(len(use)),
-                     "amp": float(np.mean(amp)), "amp_std": float(np.std(amp, ddof=1)),
-                     "lam": float(np.mean(lam)), "lam_std": float(np.std(lam, ddof=1)),
-                     "complete": bool(len(idx) >= (s.cycles // 2) - 1)})
+        row = {"stage": s.index, "name": s.name, "Gamma": gamma_round(s.Gamma),
+               "dir": direction, "frames": int(len(use)),
+               "amp": float(np.mean(amp)), "amp_std": float(np.std(amp, ddof=1)),
+               "lam": float(np.mean(lam)), "lam_std": float(np.std(lam, ddof=1)),
+               "complete": bool(len(idx) >= (s.cycles // 2) - 1)}
+        if st.profile is not None:
+            row["amp_mass"] = float(np.nanmean(relative_mode_amplitude(st.profile[use])))
+        rows.append(row)
     # A run with stages named down-*/up-* (the ramps): only those (not e.g. a "start" stage in
     # which the pattern forms from the initial gas). Otherwise every stage, its direction from
     # the change of Gamma.

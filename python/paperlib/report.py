@@ -190,7 +190,10 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
         sec += [f"Amplitude of the most intense Fourier mode of the envelope (height where ν drops "
                 f"to 0.2, strobed at the plate's mid-position moving up, every second cycle: "
                 f"`strobe/amplitude`), mean ± sample std over the last {f1['n_frames']} f/2 frames "
-                f"of every Γ (the first cycles of each Γ are the wait for saturation).", "",
+                f"of every Γ (the first cycles of each Γ are the wait for saturation). The mass "
+                f"amplitude, a cross-check that does not depend on the envelope's threshold: the "
+                f"most intense Fourier mode of the y-averaged column density (`strobe/profile`) "
+                f"over its mean, on the same frames.", "",
                 f"Rule for Γ_c: {RULE_GAMMA_C}.", ""]
         for variant, b in sorted(f1["branches"].items()):
             sec += [f"**{variant}** (a_flat = {fnum(b['a_flat'])}σ, threshold "
@@ -200,11 +203,13 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
                     f"{fnum(b['hysteresis_err'])}; mean relative std of the amplitude above onset "
                     f"{fnum(b.get('rel_fluct', nan()))}, mean std of the wavelength "
                     f"{fnum(b.get('lam_fluct', nan()))}σ.", "",
-                    "| Γ | branch | frames | amplitude / σ | wavelength / σ |", "|---|---|---|---|---|"]
+                    "| Γ | branch | frames | amplitude / σ | wavelength / σ | mass amplitude / mean |",
+                    "|---|---|---|---|---|---|"]
             for r in b["rows"]:
                 sec.append(f"| {r['Gamma']:g} | {'up' if r['dir'] > 0 else 'down'} | {r['frames']}"
                            f"{'' if r['complete'] else ' (incomplete)'} | {r['amp']:.2f} ± "
-                           f"{r['amp_std']:.2f} | {r['lam']:.1f} ± {r['lam_std']:.1f} |")
+                           f"{r['amp_std']:.2f} | {r['lam']:.1f} ± {r['lam_std']:.1f} | "
+                           f"{fnum(r.get('amp_mass', nan()))} |")
             sec.append("")
         fr, fl = f1["branches"].get("frictional"), f1["branches"].get("frictionless")
         for b, label, pv, ptxt in ((fr, "with friction", 2.5, "≈ 2.5"),
@@ -259,10 +264,15 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
             vals = [v["ratio"] for v in f1["amp_ratio"].values()]
             R.compare("amplitude frictionless / frictional at equal (Γ−Γ_c)/Γ_c", "≈ 2",
                       txt, bool(np.all(np.array(vals) > 1.5)) if vals else None,
-                      note="interpolated on the increasing branches" + (
-                          "; on the decreasing ones " + ", ".join(
-                              f"ε = {k}: {v['ratio']:.2f}" for k, v in f1["amp_ratio_down"].items())
-                          if f1.get("amp_ratio_down") else ""), tol="> 1.5")
+                      note="interpolated on the increasing branches" + "".join(
+                          f"; {label} " + ", ".join(f"ε = {k}: {v['ratio']:.2f}"
+                                                    for k, v in f1[key].items())
+                          for key, label in (
+                              ("amp_ratio_down", "on the decreasing ones"),
+                              ("amp_ratio_mass", "cross-check on the mass (the y-averaged column "
+                               "density's most intense mode over its mean), increasing"),
+                              ("amp_ratio_mass_down", "decreasing"))
+                          if f1.get(key)), tol="> 1.5")
         if fr and fl and finite(fr.get("rel_fluct", nan())) and finite(fl.get("rel_fluct", nan())):
             R.compare("amplitude fluctuates more without friction", "yes",
                       f"relative std {fl['rel_fluct']:.2f} (frictionless) vs {fr['rel_fluct']:.2f}",

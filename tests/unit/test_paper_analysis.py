@@ -216,5 +216,29 @@ class LocalWander(unittest.TestCase):
         self.assertEqual(digest.local_wander(peaks_1d(10, jitter=0.4), 200.0, 10), {})
 
 
+class Fig1Amplitudes(unittest.TestCase):
+    """Reference: a profile a + b cos(2 pi m x / n + p) has the relative mode amplitude b / a
+    (hand-derived); the amplitude at reduced Gamma interpolates linearly within one branch."""
+
+    def test_relative_mode_amplitude_of_a_cosine(self):
+        n, x = 200, np.arange(200)
+        prof = np.array([4.0 + 1.2 * np.cos(2 * math.pi * 9 * x / n + 0.7),
+                         2.0 + 0.3 * np.cos(2 * math.pi * 1 * x / n) + 0.1 * np.cos(2 * math.pi * 30 * x / n),
+                         3.0 + 0.6 * np.cos(math.pi * x)])  # the Nyquist mode
+        np.testing.assert_allclose(digest.relative_mode_amplitude(prof), [0.3, 0.15, 0.2], atol=1e-12)
+        self.assertTrue(math.isnan(digest.relative_mode_amplitude(np.zeros((1, n)))[0]))
+
+    def test_amplitude_at_reduced_per_branch_and_key(self):
+        rows = [{"Gamma": g, "dir": d, "complete": True, "amp": a, "amp_mass": m}
+                for g, d, a, m in ((2.0, 1, 1.0, 0.1), (2.2, 1, 2.0, 0.3), (2.2, -1, 5.0, 0.5),
+                                   (2.0, -1, 3.0, 0.4))]
+        self.assertAlmostEqual(analysis.amplitude_at_reduced(rows, 2.0, 0.05), 1.5)
+        self.assertAlmostEqual(analysis.amplitude_at_reduced(rows, 2.0, 0.05, -1), 4.0)
+        self.assertAlmostEqual(analysis.amplitude_at_reduced(rows, 2.0, 0.05, 1, "amp_mass"), 0.2)
+        self.assertTrue(math.isnan(analysis.amplitude_at_reduced(rows, 2.0, 0.2)))  # off the branch
+        del rows[0]["amp_mass"]  # a digest made before the key existed
+        self.assertTrue(math.isnan(analysis.amplitude_at_reduced(rows, 2.0, 0.05, 1, "amp_mass")))
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)
