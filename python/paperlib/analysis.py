@@ -411,9 +411,9 @@ def snapshot_grid(rows: List[Tuple[str, dict, Dict[str, np.ndarray]]], path: str
             if local_order and loc is None and finite(lam) and lam > 0:
                 # a frame the order series leaves out (a continuation's t = 0: its preparation's
                 # last state): the same measure, at the run's mean wavelength
-                walls = "walls" in str(dg.get("variant", ""))
+                walls = "xy" if "walls" in str(dg.get("variant", "")) else "none"  # FIG3_WALLS
                 loc = bond_order(pattern_peaks(a["snapshots/column_density"][j].astype(float), Lx,
-                                               Ly, lam), Lx, Ly, 4, lam if walls else 0.0)
+                                               Ly, lam), Lx, Ly, 4, walls, lam)
             if loc is not None and finite(loc):  # Fig. 3's measure (the label is the global one)
                 ax.set_title(f"t = {t}T\n[local square order {loc:.2f}]", fontsize=7)
             else:

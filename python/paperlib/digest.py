@@ -376,7 +376,7 @@ def pattern_summary(run: RunDir, stage: Optional[int] = None) -> dict:
     if st.column_density is not None:
         Lx, Ly = float(run.config["system"]["Lx"]), float(run.config["system"]["Ly"])
         order = local_square_order(st.column_density[idx], Lx, Ly, st["pattern_wavelength"][idx],
-                                   walls=bool(run.config["system"].get("walls")))
+                                   walls=str(run.config["system"].get("walls", "none")))
         t0 = run.stages()[stage].first_cycle if stage is not None else 0
         order["t"] = [int(c) - t0 for c in st["cycle"][idx]]  # cycles since the stage began
 
@@ -418,47 +418,53 @@ def pattern_peaks(frame: np.ndarray, Lx: float, Ly: float, wavelength: float) ->
     return np.column_stack([(ix + 0.5) * dx, (iy + 0.5) * dy])
 
 
-def bond_order(points: np.ndarray, Lx: float, Ly: float, m: int, margin: float = 0.0) -> float:
+def bond_order(points: np.ndarray, Lx: float, Ly: float, m: int, walls: str = "none",
+               margin: float = 0.0) -> float:
     """Mean local m-fold bond-orientational order of a set of points in an Lx × Ly box: for
     each point |(1/m) sum_j exp(i m theta_j)| over its m nearest neighbours j (theta: the bond's
     angle), averaged over the points. 1 for a perfect square (m = 4) or triangular (m = 6)
     lattice whatever its orientation, so that a lattice broken into domains of several
     orientations stays ordered by this measure while the global psi_m of the spectrum drops.
-    margin = 0: a periodic box (nearest images); margin > 0: a box with sidewalls, no images,
-    and only the points at least `margin` from every wall are averaged (a point at a wall lacks
+    walls: the box's sidewalls as system.walls names them ("none", "x", "y", "xy"). Along a
+    periodic axis the bonds go to the nearest images; along a walled one there are no images,
+    and only the points at least `margin` from its walls are averaged (a point at a wall lacks
     the neighbours beyond it). nan for fewer than m + 1 points (or none averaged)."""
+    if walls not in ("none", "x", "y", "xy"):
+        raise ValueError(f"bond_order: walls = {walls!r}, not one of none, x, y, xy")
     n = len(points)
     if n < m + 1:
         return nan()
     d = points[None, :, :] - points[:, None, :]
-    if margin <= 0:
-        d[..., 0] -= Lx * np.round(d[..., 0] / Lx)
-        d[..., 1] -= Ly * np.round(d[..., 1] / Ly)
+    inner = np.ones(n, bool)
+    for axis, (L, walled) in enumerate(((Lx, "x" in walls), (Ly, "y" in walls))):
+        c = points[:, axis]
+        if walled:
+            inner &= (c >= margin) & (c <= L - margin)
+        else:
+            d[..., axis] -= L * np.round(d[..., axis] / L)
     r2 = (d ** 2).sum(axis=2)
     np.fill_diagonal(r2, np.inf)
     near = np.argsort(r2, axis=1)[:, :m]
     rows = np.arange(n)[:, None]
     theta = np.arctan2(d[rows, near, 1], d[rows, near, 0])
     order = np.abs(np.exp(1j * m * theta).mean(axis=1))
-    x, y = points[:, 0], points[:, 1]
-    inner = (x >= margin) & (x <= Lx - margin) & (y >= margin) & (y <= Ly - margin)
     return float(np.mean(order[inner])) if np.any(inner) else nan()
 
 
 def local_square_order(frames: np.ndarray, Lx: float, Ly: float, wavelengths: np.ndarray,
-                       walls: bool = False) -> dict:
+                       walls: str = "none") -> dict:
     """Per strobed frame: the mean local 4-fold (squares) and 6-fold (hexagons) bond order of
-    the pattern's peaks (pattern_peaks, bond_order) and their number. With sidewalls, the
-    peaks within one wavelength of a wall are left out of the mean."""
+    the pattern's peaks (pattern_peaks, bond_order) and their number. With sidewalls (walls as
+    system.walls names them), the peaks within one wavelength of a wall are left out of the
+    mean."""
     psi4, psi6, peaks = [], [], []
     for frame, lam in zip(frames, wavelengths):
         if not (finite(float(lam)) and lam > 0):
             psi4.append(nan()), psi6.append(nan()), peaks.append(0)
             continue
         pts = pattern_peaks(frame, Lx, Ly, float(lam))
-        margin = float(lam) if walls else 0.0
-        psi4.append(bond_order(pts, Lx, Ly, 4, margin))
-        psi6.append(bond_order(pts, Lx, Ly, 6, margin))
+        psi4.append(bond_order(pts, Lx, Ly, 4, walls, float(lam)))
+        psi6.append(bond_order(pts, Lx, Ly, 6, walls, float(lam)))
         peaks.append(int(len(pts)))
     return {"psi4_local": psi4, "psi6_local": psi6, "peaks": peaks}
 

@@ -112,8 +112,29 @@ class LocalBondOrder(unittest.TestCase):
         # sidewalls (no images, the points within a spacing of a wall left out) it is perfect;
         # taken as periodic, the bonds across the box's edges break it.
         pts = np.array([(5.0 + 23 * i, 5.0 + 23 * j) for i in range(9) for j in range(9)])  # to 189
-        self.assertAlmostEqual(digest.bond_order(pts, 200, 200, 4, margin=23.0), 1.0, places=9)
+        self.assertAlmostEqual(digest.bond_order(pts, 200, 200, 4, "xy", 23.0), 1.0, places=9)
         self.assertLess(digest.bond_order(pts, 200, 200, 4), 0.99)
+        self.assertLess(digest.bond_order(pts, 200, 200, 4, "none", 23.0), 0.99)  # no walls, no margin
+        # walls along x only: images along y. The corner points' 4th neighbour is then the
+        # image across y, one spacing along x (at 28.0, not the 32.5 of the diagonal): broken
+        # unless the margin drops the points near the x walls only, which leaves those near the
+        # y edges in (their bonds across y are images straight down or up: still square)
+        self.assertLess(digest.bond_order(pts, 200, 200, 4, "x", 0.0), 0.99)
+        self.assertAlmostEqual(digest.bond_order(pts, 200, 200, 4, "x", 23.0), 1.0, places=9)
+        with self.assertRaises(ValueError):  # a config's text is not a truth value
+            digest.bond_order(pts, 200, 200, 4, "true")
+
+    def test_run_config_walls_name_the_box(self):
+        # system.walls = "none" (every periodic run's config) is a periodic box, not a walled one
+        frame = np.zeros((200, 200))
+        for i in range(8):
+            for j in range(8):
+                frame[12 + 25 * j, 12 + 25 * i] = 10.0
+        none = digest.local_square_order(frame[None], 200, 200, np.array([25.0]), walls="none")
+        walled = digest.local_square_order(frame[None], 200, 200, np.array([25.0]), walls="xy")
+        self.assertAlmostEqual(none["psi4_local"][0], 1.0, places=6)
+        self.assertEqual(none["peaks"][0], 64)
+        self.assertAlmostEqual(walled["psi4_local"][0], 1.0, places=6)  # fits both ways
 
     def test_peaks_found_in_a_field(self):
         pts = self.square(angle=0.0)
