@@ -323,24 +323,27 @@ def order_kept(prep: dict, cont: dict) -> dict:
     """A Fig. 3 continuation against its preparation (both pattern_summary results): ref = the
     preparation's mean psi4 loc over its last 5 frames (t = 0), late = the continuation's
     second-half mean, kept = (late - random) / (ref - random), and t_lost = the first frame below
-    halfway, random + (ref - random) / 2, from which on most of the next 5 frames are below too."""
+    halfway, random + (ref - random) / 2, from which on most of the next 5 frames are below too;
+    t_decline the same a tenth of the way down (ref - (ref - random) / 10): when the fall began."""
     y_p = np.asarray((prep.get("order") or {}).get("psi4_local", []), float)
     y_p = y_p[np.isfinite(y_p)][-5:]
     ref = float(np.mean(y_p)) if len(y_p) else nan()
     late = cont.get("psi4_local", nan())
-    res = {"ref": ref, "late": late, "kept": nan(), "t_lost": nan(), "ordered": None}
+    res = {"ref": ref, "late": late, "kept": nan(), "t_lost": nan(), "t_decline": nan(),
+           "ordered": None}
     if not (finite(ref) and ref - RANDOM_PSI4 > 0.05 and finite(late)):
         return res  # no order to keep (or none measured)
     res["kept"] = (late - RANDOM_PSI4) / (ref - RANDOM_PSI4)
     res["ordered"] = bool(res["kept"] >= 0.5)
     o = cont.get("order") or {}
     y, t = np.asarray(o.get("psi4_local", []), float), o.get("t", [])
-    below = y < RANDOM_PSI4 + 0.5 * (ref - RANDOM_PSI4)
-    for j in range(len(y)):
-        w = below[j:j + 5]
-        if below[j] and len(w) >= 3 and np.mean(w) > 0.5:
-            res["t_lost"] = float(t[j])
-            break
+    for key, fraction_left in (("t_lost", 0.5), ("t_decline", 0.9)):
+        below = y < RANDOM_PSI4 + fraction_left * (ref - RANDOM_PSI4)
+        for j in range(len(y)):
+            w = below[j:j + 5]
+            if below[j] and len(w) >= 3 and np.mean(w) > 0.5:
+                res[key] = float(t[j])
+                break
     return res
 
 

@@ -91,9 +91,10 @@ def fig3_order_section(f: Dict[str, dict], paper_text: Dict[str, str], R: "Repor
     sec = ["", f"Local square order (ψ4 loc; random points {RANDOM_PSI4:.2f}, a perfect lattice 1). "
            f"A preparation is square-ordered at ψ4 loc ≥ {ORDERED_PSI4:.2f} (halfway); a "
            "continuation keeps the order when kept = (late − 0.44)/(t = 0 − 0.44) ≥ 0.5, and "
-           "loses it at the first frame below halfway from which on most of the next 5 are below too.", "",
+           "loses it at the first frame below halfway from which on most of the next 5 are below too; "
+           "its fall begins at the first such frame a tenth of the way down.", "",
            "| case | paper | ψ4 loc at t = 0 (its preparation's last 5 frames) | ψ4 loc, 2nd half | "
-           "kept | order lost at | verdict |", "|---|---|---|---|---|---|---|"]
+           "kept | fall begins | order lost at | verdict |", "|---|---|---|---|---|---|---|---|"]
     verdict = {}
     for prep in ("squares", "walls-squares", "smoothwalls-squares"):
         p = f.get(prep)
@@ -101,7 +102,7 @@ def fig3_order_section(f: Dict[str, dict], paper_text: Dict[str, str], R: "Repor
             continue
         ref = order_kept(p, p)["ref"]
         ok = finite(ref) and ref >= ORDERED_PSI4
-        sec.append(f"| {prep} | stable squares | {fnum(ref)} | {fnum(p.get('psi4_local', nan()))} | — | — | "
+        sec.append(f"| {prep} | stable squares | {fnum(ref)} | {fnum(p.get('psi4_local', nan()))} | — | — | — | "
                    f"{'square-ordered' if ok else 'not square-ordered'} |")
         R.compare(f"fig3 ({prep}): local square order at t = 0", "stable squares", fnum(ref),
                   ok if finite(ref) else None, tol=f"ordered: ≥ {ORDERED_PSI4:.2f}")
@@ -112,8 +113,10 @@ def fig3_order_section(f: Dict[str, dict], paper_text: Dict[str, str], R: "Repor
         k = order_kept(prep or {}, f[v])
         verdict[v] = k["ordered"]
         word = {True: "ordered", False: "disordered", None: "n/a"}[k["ordered"]]
+        def cycles(x):
+            return fnum(x, 0) + "T" if finite(x) else "—"
         sec.append(f"| {v} | {paper_text.get(v, '')} | {fnum(k['ref'])} | {fnum(k['late'])} | "
-                   f"{fnum(k['kept'])} | {fnum(k['t_lost'], 0) + 'T' if finite(k['t_lost']) else '—'} | {word} |")
+                   f"{fnum(k['kept'])} | {cycles(k['t_decline'])} | {cycles(k['t_lost'])} | {word} |")
         expect = {"a": True, "b": False, "c": False, "e0w0.1": False, "walls-b": False,
                   "smoothwalls-b": False}.get(v)
         if expect is not None:
@@ -122,7 +125,8 @@ def fig3_order_section(f: Dict[str, dict], paper_text: Dict[str, str], R: "Repor
         if v in ("b", "c"):
             R.compare(f"fig3 ({v}): cycles until the square order is lost", "≈ 20",
                       fnum(k["t_lost"], 0), within(k["t_lost"], 20, 0.5), tol="50%",
-                      note="first frame below halfway with most of the next 5 below too")
+                      note="first frame below halfway with most of the next 5 below too; the "
+                      f"fall began at {cycles(k['t_decline'])} (a tenth of the way down)")
     # The friction threshold: the least mu_w (of 0 = case b, the scan, 0.5 = case a) whose
     # square order is kept.
     scan = [(0.0, "b")] + [(mu, f"mu{mu}") for mu in FIG3_MU_W] + [(0.5, "a")]

@@ -170,6 +170,13 @@ class OrderKept(unittest.TestCase):
         self.assertAlmostEqual(k["ref"], 0.84)
         self.assertAlmostEqual(k["kept"], (0.5 - R) / (0.84 - R))
         self.assertEqual((k["ordered"], k["t_lost"]), (False, 6.0))
+        # a tenth of the way down: 0.84 - 0.0397 = 0.8003, so 0.8 at t = 2 is below already
+        self.assertEqual(k["t_decline"], 2.0)
+        falling = {"order": {"psi4_local": [0.84, 0.83, 0.78, 0.79, 0.7, 0.6, 0.5], "t": [2, 4, 6, 8, 10, 12, 14]},
+                   "psi4_local": 0.6}
+        k = analysis.order_kept(prep, falling)
+        self.assertEqual(k["t_decline"], 6.0)
+        self.assertFalse(common.finite(k["t_lost"]))  # below halfway only in the last 2 frames
         kept = {"order": {"psi4_local": [0.8] * 7, "t": [2, 4, 6, 8, 10, 12, 14]}, "psi4_local": 0.8}
         k = analysis.order_kept(prep, kept)
         self.assertTrue(k["ordered"])
