@@ -383,6 +383,32 @@ def plot_order(digests: Dict[str, dict], path: str, title: str) -> bool:
     return True
 
 
+def plot_stripes(osc: dict, arrays: Dict[str, np.ndarray], path: str) -> bool:
+    """Fig. 4(b)'s stripes: the dominant mode's amplitude (over its second-half median) and its
+    position along k against time since the switch, the part where the stripes have formed
+    marked (stripe_oscillation's arrays)."""
+    if "stripes/t" not in arrays or not osc:
+        return False
+    t = arrays["stripes/t"].astype(float)
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8.5, 5.2), sharex=True)
+    a1.plot(t, arrays["stripes/amplitude"], "-o", ms=2.5, lw=1, color="C0")
+    a1.axhline(0.5, color="0.6", lw=0.8, ls=":", label="half the formed amplitude")
+    a1.set_ylabel("mode amplitude / formed")
+    a1.legend(fontsize=7, loc="upper left")
+    a2.plot(t, arrays["stripes/x"], "-o", ms=2.5, lw=1, color="C1")
+    a2.set_ylabel(r"mode position along $k$ / $\sigma$")
+    a2.set_xlabel(r"$t\ /\ T$ since the switch (f/2-strobed frames)")
+    for ax in (a1, a2):
+        ax.axvspan(osc.get("formed_t", t[0]), t[-1], color="0.92", lw=0)
+    a1.set_title(f"Fig. 4(b): the stripes' mode (λ = {osc['wavelength']:.1f}σ); shaded: formed, where "
+                 f"the position's oscillation is fitted\n(rms {osc['rms_displacement']:.2f}σ about "
+                 "a quadratic drift). Paper: the peaks' positions oscillate, period ≈ 40T", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return True
+
+
 def snapshot_grid(rows: List[Tuple[str, dict, Dict[str, np.ndarray]]], path: str, title: str,
                   local_order: bool = False) -> bool:
     """rows: (label, digest, the arrays of its digest.h5): one row of panels per run, one panel
@@ -538,6 +564,10 @@ def analyse(runs: List[Run], digests: Dict[str, dict], results_dir: str,
              [(v, f"({v})") for v in "abc"])
         grid(dg, "fig4_e03", "fig4_e03.png", "Fig. 4 with e0 = 0.3 for grains and plate, after "
              "the switch at t = 0", [(f"{v}-e03", f"({v}) e0 = 0.3") for v in "abc"])
+        if "b" in dg:
+            p = os.path.join(fig_dir, "fig4_stripes.png")
+            if plot_stripes((dg["b"].get("analysis") or {}).get("oscillation") or {}, arrays(dg["b"]), p):
+                figs["fig4_stripes"] = p
 
     for name, fn in (("fig1", do_fig1), ("fig2", do_fig2), ("sec4c", do_sec4c), ("fig5", do_fig5),
                      ("fig3", do_fig3), ("fig4", do_fig4)):

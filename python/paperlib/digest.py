@@ -535,27 +535,36 @@ def oscillation_period(t: np.ndarray, x: np.ndarray) -> dict:
             "searched_T": [float(periods[0]), float(periods[-1])]}
 
 
-def stripe_oscillation(run: RunDir, stage: int) -> dict:
+def stripe_oscillation(run: RunDir, stage: int) -> Tuple[dict, Dict[str, np.ndarray]]:
     """Fig. 4(b): the period of the stripes' oscillation about their mean position, from the
     phase of the dominant 2D mode of the column density (strobed at f/2), over the part of the
     stage where the stripes have formed: from the first frame whose mode amplitude reaches half
-    the median amplitude of the stage's second half."""
+    the median amplitude of the stage's second half. Also the mode's track over the whole stage
+    (arrays stripes/t: cycles since the stage began, stripes/amplitude: over the second half's
+    median, stripes/x: position along k [sigma]) for the figure."""
     st = run.strobe()
     if st is None or st.column_density is None:
-        return {}
+        return {}, {}
     idx = st.of_stage(stage)[1:]
     if len(idx) < 16:
-        return {}
+        return {}, {}
     Lx, Ly = float(run.config["system"]["Lx"]), float(run.config["system"]["Ly"])
     track = dominant_mode_track(st.column_density[idx], Lx, Ly)
     amp = track["amplitude"]
-    formed = int(np.argmax(amp >= 0.5 * np.median(amp[len(amp) // 2:])))
-    t = st["cycle"][idx][formed:].astype(float)
+    ref = float(np.median(amp[len(amp) // 2:]))
+    formed = int(np.argmax(amp >= 0.5 * ref))
+    cycles = st["cycle"][idx].astype(float)
+    t = cycles[formed:]
     res = oscillation_period(t, track["x"][formed:])
     if not res:
-        return {}
+        return {}, {}
+    t0 = run.stages()[stage].first_cycle
+    arrays = {"stripes/t": (cycles - t0).astype(np.int32),
+              "stripes/amplitude": as_f32(amp / ref if ref > 0 else amp),
+              "stripes/x": as_f32(track["x"])}
     return {**res, "mode": track["mode"], "wavelength": 2 * math.pi / track["k"],
-            "frames": int(len(t)), "cycles": [int(t[0]), int(t[-1])]}
+            "frames": int(len(t)), "cycles": [int(t[0]), int(t[-1])],
+            "formed_t": int(t[0] - t0)}, arrays
 
 
 # The strobed frames that Figs. 3 and 4 show, the only column densities a digest keeps:
@@ -608,11 +617,13 @@ def digest_fig4(run: RunDir, variant: str, mode: str) -> Tuple[dict, Dict[str, n
     """As Fig. 3, and the flat layer before the switch; (b): the stripes' oscillation."""
     s = run.stages()[-1].index
     res = pattern_summary(run, s)
+    arrays = snapshot_arrays(run, SNAPSHOTS.get(("fig4", variant)))
     if res:  # (empty: no strobed frame after the switch yet, a run just started)
         res["before"] = pattern_summary(run, run.stages()[0].index)
         if variant == "b":
-            res["oscillation"] = stripe_oscillation(run, s)
-    return res, snapshot_arrays(run, SNAPSHOTS.get(("fig4", variant)))
+            res["oscillation"], track = stripe_oscillation(run, s)
+            arrays.update(track)
+    return res, arrays
 
 
 # --- the digest ------------------------------------------------------------------------------

@@ -468,7 +468,7 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
         sec += [f"## {label}" + (f" ({boxes})" if boxes else ""), ""]
         if key in figs:
             sec += [f"![{key}]({rel(figs[key])})", ""]
-        for extra in ("threshold", "sidewalls", "e03", "order"):
+        for extra in ("threshold", "sidewalls", "e03", "order", "stripes"):
             if f"{key}_{extra}" in figs:
                 sec += [f"![{key} {extra}]({rel(figs[f'{key}_{extra}'])})", ""]
         sec += ["Pattern labels of the f/2-strobed column density (`strobe/pattern`; counts over "
@@ -506,8 +506,17 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
                     f"from cycle {osc.get('cycles', ['?'])[0]} on, where the stripes have formed; "
                     f"periods searched {osc.get('searched_T', [nan(), nan()])[0]:.0f}T to "
                     f"{osc.get('searched_T', [nan(), nan()])[1]:.0f}T; λ = {osc['wavelength']:.1f}σ)."]
+            rel = osc["rms_displacement"] / osc["wavelength"]
+            if "formed_t" in osc:
+                sec += ["", f"The stripes form at t ≈ {osc['formed_t']}T (their mode reaches half its "
+                        f"formed amplitude; before that it waxes and wanes, figure above). From then on "
+                        f"the oscillation about the drift has an rms of {osc['rms_displacement']:.2f}σ, "
+                        f"{100 * rel:.1f}% of λ."]
             R.compare("Fig. 4(b) stripe oscillation period", "≈ 40T", f"{osc['period_T']:.0f}T",
-                      within(osc["period_T"], 40, 0.25), tol="25%")
+                      within(osc["period_T"], 40, 0.25), tol="25%",
+                      note=f"rms {osc['rms_displacement']:.2f}σ ({100 * rel:.1f}% of λ) over "
+                      f"{osc['window_T']:.0f}T of formed stripes, {100 * osc['explained']:.0f}% "
+                      "of the variance")
         sec.append("")
 
     # ---------------- assemble

@@ -268,5 +268,23 @@ class Fig1Amplitudes(unittest.TestCase):
         self.assertTrue(math.isnan(analysis.amplitude_at_reduced(rows, 2.0, 0.05, 1, "amp_mass")))
 
 
+class StripesFigure(unittest.TestCase):
+    """The Fig. 4(b) track figure is drawn from a digest's arrays, and skipped without them."""
+
+    def test_drawn_and_skipped(self):
+        import os
+        import tempfile
+        t = np.arange(2, 200, 2)
+        arrays = {"stripes/t": t.astype(np.int32), "stripes/amplitude": np.minimum(1.0, t / 100.0),
+                  "stripes/x": 0.1 * np.sin(2 * math.pi * t / 40)}
+        osc = {"wavelength": 22.4, "rms_displacement": 0.07, "formed_t": 50}
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "stripes.png")
+            self.assertTrue(analysis.plot_stripes(osc, arrays, path))
+            self.assertGreater(os.path.getsize(path), 1000)
+            self.assertFalse(analysis.plot_stripes(osc, {}, os.path.join(d, "none.png")))
+            self.assertFalse(os.path.exists(os.path.join(d, "none.png")))
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)
