@@ -96,6 +96,9 @@ def fig3_order_section(f: Dict[str, dict], paper_text: Dict[str, str], R: "Repor
            "| case | paper | ψ4 loc at t = 0 (its preparation's last 5 frames) | ψ4 loc, 2nd half | "
            "kept | fall begins | order lost at | verdict |", "|---|---|---|---|---|---|---|---|"]
     verdict = {}
+
+    def cycles(x):
+        return fnum(x, 0) + "T" if finite(x) else "—"
     for prep in ("squares", "walls-squares", "smoothwalls-squares"):
         p = f.get(prep)
         if not p:
@@ -113,8 +116,6 @@ def fig3_order_section(f: Dict[str, dict], paper_text: Dict[str, str], R: "Repor
         k = order_kept(prep or {}, f[v])
         verdict[v] = k["ordered"]
         word = {True: "ordered", False: "disordered", None: "n/a"}[k["ordered"]]
-        def cycles(x):
-            return fnum(x, 0) + "T" if finite(x) else "—"
         sec.append(f"| {v} | {paper_text.get(v, '')} | {fnum(k['ref'])} | {fnum(k['late'])} | "
                    f"{fnum(k['kept'])} | {cycles(k['t_decline'])} | {cycles(k['t_lost'])} | {word} |")
         expect = {"a": True, "b": False, "c": False, "e0w0.1": False, "walls-b": False,
