@@ -26,7 +26,9 @@ current definition is skipped (with a different definition: a note, and skipped;
 deletes its directory and digest and runs it again); a run directory whose status.json says
 "stopped" or "running" is continued with `oscillon resume`; a "failed" run is reported and not
 retried (a resumed run is bit-identical, it would fail again; --redo starts it afresh); a run
-without a run directory (a stopped or running digest on a new machine, or none) is started. A run
+without a run directory whose digest holds a packed one (resume.tar.xz: a run stopped part way,
+packed by the pipeline that stopped it) gets it unpacked, checked and resumed; any other run
+without a run directory (a partial digest without an archive, or none) is started. A run
 that starts from another run's final state waits for it, and takes its checkpoint.bin, or the
 unpacked and verified final_state.bin.xz when its directory is gone. --only NAME,... runs only
 those (the report is about every run, as always). SIGINT/SIGTERM stop the pipeline cleanly:
@@ -40,8 +42,8 @@ wall time of its own finished digest; Pipeline.estimate) plus 15% ends within MI
 start; the others are "deferred" to the next invocation.
 With --fill, a core that no fitting run can use runs a deferred one anyway (one begun on this
 machine first, then the shortest: the likeliest to finish) and stops it, resumable, at its next cycle boundary when the
-budget ends or when a fitting run needs the core: where the machine (and paper/out/) is kept
-until the next invocation, nothing of a core's time is lost.
+budget ends or when a fitting run needs the core; its run directory is packed into results/
+(resume.tar.xz), so the next invocation continues it on this machine or another one.
 
 Exit status: 0 all runs finished (and, in quick mode, every asserted fact holds); 1 a run failed
 or could not start, or an error; 3 interrupted (resumable); 4 quick mode: a fact failed.
@@ -116,14 +118,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--budget", type=float, metavar="MINUTES",
                     help="start only runs that end within MINUTES from now (their estimated wall "
                          "time + 15%%), longest first; the others are deferred to a later "
-                         "invocation (for a session of limited length: what is left running "
-                         "when a machine goes away is lost)")
+                         "invocation (for a session of limited length: a run is packed into "
+                         "results/ for another machine only once it has stopped)")
     ap.add_argument("--fill", action="store_true",
                     help="with --budget: a core that no run fitting the budget can use runs one "
                          "of the deferred runs anyway (a run begun on this machine first, then "
                          "the shortest), stopped at its next cycle boundary when the budget ends "
-                         "or a fitting run needs the core; resumable where the run directory "
-                         "survives (the same machine), else lost")
+                         "or a fitting run needs the core; its run directory is packed into "
+                         "results/<run>/resume.tar.xz, so that any machine continues it")
     a = ap.parse_args(argv)
     if a.budget is not None and a.budget <= 0:
         ap.error(f"--budget must be positive minutes (got {a.budget:g})")
@@ -164,7 +166,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                   f"rewrite the report)", file=sys.stderr)
             return 1
     pipe = Pipeline(mode, runs, out, results_dir, binary, max(1, a.jobs),
-                    None if a.budget is None else 60.0 * a.budget, fill=a.fill)
+                    None if a.budget is None else 60.0 * a.budget, fill=a.fill,
+                    pack_stopped=not a.no_run)
     log(f"mode {mode}: {len(runs)} runs in {out}, digests in {results_dir}, {pipe.jobs} at a time")
     redo(pipe, redo_names)
     pipe.refresh_digests()

@@ -1,5 +1,6 @@
 """Executing the runs: the skip rules (decide), the oscillon processes at most -j at a time, the
---budget planner and --fill, and each run's digest when its process ends."""
+--budget planner and --fill, each run's digest when its process ends, and a stopped run's
+directory packed into results/ (resume.tar.xz) so that another machine continues it."""
 from __future__ import annotations
 
 import ctypes
@@ -7,6 +8,7 @@ import datetime
 import json
 import os
 import shlex
+import shutil
 import signal
 import subprocess
 import time
@@ -15,7 +17,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 from .common import ROOT, finite, log
 from .digest import make_digest
-from .results import DIGEST_JSON, FINAL_STATE_SUFFIX, FINAL_STATE_XZ, read_digest, read_json, sha256_of, store_final_state, unpack_final_state, write_digest_files, write_json_atomic
+from .results import DIGEST_JSON, FINAL_STATE_SUFFIX, FINAL_STATE_XZ, RESUME_XZ, read_digest, read_json, sha256_of, store_final_state, store_run_dir, unpack_final_state, unpack_run_dir, write_digest_files, write_json_atomic
 from .runs import ESTIMATED_WALL_S, Run
 
 
@@ -87,8 +89,11 @@ def last_error_line(path: str) -> str:
 
 class Pipeline:
     def __init__(self, mode: str, runs: List[Run], out: str, results: str, binary: str, jobs: int,
-                 budget_s: Optional[float] = None, fill: bool = False):
+                 budget_s: Optional[float] = None, fill: bool = False, pack_stopped: bool = True):
         self.mode, self.runs, self.out, self.binary, self.jobs = mode, runs, out, binary, jobs
+        # A stopped run's directory is packed into results/ (resume.tar.xz) when its digest is
+        # written; not by --no-run, which may run beside a pipeline that resumes the run.
+        self.pack_stopped = pack_stopped
         # --budget: no run is started that would not end before this instant (time.monotonic)
         self.deadline = None if budget_s is None else time.monotonic() + budget_s
         # --fill: a core that nothing fitting the budget can use runs one of the runs that do
@@ -160,7 +165,12 @@ class Pipeline:
                                 or last_error_line(os.path.join(d, "log.txt")))
             if r.name in self.dependents and doc["state"] == "finished":
                 doc["final_state"] = self.keep_final_state(r)
+            resume = self.keep_run_dir(r, doc["state"])
+            if resume:
+                doc["resume"] = resume
             write_digest_files(self.results, r.name, doc, arrays)
+            if not resume:
+                self.drop_run_dir(r)
         except Exception as exc:  # a damaged run directory must not stop the pipeline: report
             traceback.print_exc()
             log(f"note   {r.name}: cannot write its digest ({exc})")
@@ -179,6 +189,55 @@ class Pipeline:
         log(f"store  {r.name}: final state ({rec['bytes'] / 1e6:.1f} MB) -> {xz} "
             f"({rec['xz_bytes'] / 1e6:.1f} MB)")
         return rec
+
+    def keep_run_dir(self, r: Run, state: str) -> Optional[dict]:
+        """The record of r's packed run directory (digest.json "resume") while r is not finished:
+        packed afresh from a stopped directory that no process of this pipeline is running (unless
+        the stored archive already holds its checkpoint), else the stored one, an earlier restart
+        point that still continues the same trajectory. None for a finished or failed run."""
+        if state in ("finished", "failed"):
+            return None
+        xz = os.path.join(self.results, r.name, RESUME_XZ)
+        old = (self.digest(r.name) or {}).get("resume")
+        old = old if old and os.path.exists(xz) else None
+        d = self.dir(r)
+        if not (self.pack_stopped and r.name not in self.running and run_state(d) == "stopped"):
+            return old
+        if old and old.get("checkpoint_sha256") == sha256_of(os.path.join(d, "checkpoint.bin")):
+            return old
+        rec = store_run_dir(d, xz)
+        log(f"pack   {r.name}: its run directory at cycle {rec['cycle']} ({rec['bytes'] / 1e6:.1f} MB) "
+            f"-> {xz} ({rec['xz_bytes'] / 1e6:.1f} MB): another machine continues it from there")
+        return rec
+
+    def drop_run_dir(self, r: Run) -> None:
+        xz = os.path.join(self.results, r.name, RESUME_XZ)
+        if os.path.exists(xz):
+            os.remove(xz)
+            log(f"note   {r.name}: {xz} removed (the run has ended)")
+
+    def restore(self, r: Run) -> None:
+        """A run with no run directory here whose digest holds a packed one of the same
+        definition: the directory is unpacked (checkpoint verified), and the run resumes from it.
+        A damaged archive is reported, and the run starts afresh."""
+        dg = self.digest(r.name) or {}
+        rec = dg.get("resume")
+        if not rec or run_state(self.dir(r)) not in ("absent", "fresh") or \
+                dg.get("state") in ("finished", "failed"):
+            return
+        xz = os.path.join(self.results, r.name, RESUME_XZ)
+        if dg.get("definition") != r.definition():
+            log(f"note   {r.name}: {xz} is of an earlier definition: not resumed")
+            return
+        if os.path.isdir(self.dir(r)):  # a directory killed before its first checkpoint
+            shutil.rmtree(self.dir(r))
+        try:
+            unpack_run_dir(xz, self.dir(r), rec.get("checkpoint_sha256", ""))
+        except ValueError as exc:
+            log(f"note   {r.name}: cannot continue from {xz} ({exc}); it starts afresh")
+            return
+        log(f"unpack {r.name}: its run directory at cycle {rec.get('cycle')} from {xz} "
+            f"(checkpoint sha256 checked): resumed from there")
 
     def refresh_digests(self) -> None:
         """At start: a digest for every run directory whose digest is missing or older than its
@@ -297,7 +356,8 @@ class Pipeline:
         """SIGTERM to a filler: it checkpoints at its next cycle boundary and exits, resumable."""
         self.fillers[name] = True
         log(f"stop   {name}: a filler (--fill), stopped at its next cycle boundary: {why}")
-        self.messages[name] = f"a filler (--fill), stopped: {why}; resumable from its run directory"
+        self.messages[name] = (f"a filler (--fill), stopped: {why}; resumable from its run directory "
+                               f"(packed in results/ as {RESUME_XZ} for another machine)")
         p = self.running[name][0]
         if p.poll() is None:
             try:
@@ -367,6 +427,8 @@ class Pipeline:
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._signal)
         pending = [r for r in self.runs if r.name in selected]
+        for r in pending:  # a run directory packed by another machine's pipeline
+            self.restore(r)
         if self.deadline is not None:  # the runs begun on this machine first (their work here
             # counts only once they finish), then longest first: the cores stay busy to the end
             pending.sort(key=lambda r: (run_state(self.dir(r)) not in ("running", "stopped"),

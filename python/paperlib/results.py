@@ -1,5 +1,5 @@
-"""What lasts: the results directory (per run digest.json, digest.h5, final_state.bin.xz), written
-atomically, and the final states runs start from."""
+"""What lasts: the results directory (per run digest.json, digest.h5, final_state.bin.xz and, for a
+run stopped part way, resume.tar.xz), written atomically, and the final states runs start from."""
 from __future__ import annotations
 
 import hashlib
@@ -8,6 +8,7 @@ import lzma
 import math
 import os
 import shutil
+import tarfile
 from typing import Dict, Optional
 
 import numpy as np
@@ -16,6 +17,7 @@ from .common import ROOT, nan
 
 
 DIGEST_JSON, DIGEST_H5, FINAL_STATE_XZ = "digest.json", "digest.h5", "final_state.bin.xz"
+RESUME_XZ = "resume.tar.xz"  # a stopped run's whole directory, to continue it on another machine
 FINAL_STATE_SUFFIX = ".final_state.bin"  # <out>/<run>.final_state.bin: an unpacked final state
 
 
@@ -114,6 +116,69 @@ def unpack_final_state(src_xz: str, dest: str, sha256: str) -> str:
         raise ValueError(f"{src_xz} unpacks to sha256 {got[:12]}…, its digest says {sha256[:12]}…")
     _fsync_replace(tmp, dest)
     return dest
+
+
+def store_run_dir(run_dir: str, dest_xz: str) -> dict:
+    """A stopped run's directory (every regular file in it: checkpoint.bin, results.h5 and its
+    .ckpt copy, trajectory.gsd, config, metadata, status, log, images) packed as a tar archive
+    (lzma) to dest_xz, so that another machine continues the run where it stopped
+    (unpack_run_dir, then `oscillon resume`). Returns its record for the run's digest.json: file,
+    the cycle reached, sha256 of its checkpoint.bin, size unpacked and compressed."""
+    os.makedirs(os.path.dirname(dest_xz), exist_ok=True)
+    ck = os.path.join(run_dir, "checkpoint.bin")
+    if not os.path.isfile(ck):
+        raise ValueError(f"{run_dir} has no checkpoint.bin: nothing to resume")
+    files = []
+    for base, dirs, names in os.walk(run_dir):
+        dirs.sort()
+        files += [os.path.join(base, n) for n in sorted(names)
+                  if os.path.isfile(os.path.join(base, n)) and not os.path.islink(os.path.join(base, n))]
+    tmp = _tmp(dest_xz)
+    with tarfile.open(tmp, "w:xz", preset=6) as tar:
+        for f in files:
+            tar.add(f, arcname=os.path.relpath(f, run_dir), recursive=False)
+    _fsync_replace(tmp, dest_xz)
+    return {"file": RESUME_XZ, "cycle": read_json(os.path.join(run_dir, "status.json")).get("cycle"),
+            "checkpoint_sha256": sha256_of(ck), "bytes": sum(os.path.getsize(f) for f in files),
+            "xz_bytes": os.path.getsize(dest_xz)}
+
+
+def unpack_run_dir(src_xz: str, run_dir: str, checkpoint_sha256: str) -> str:
+    """The run directory packed by store_run_dir, unpacked to run_dir (which must not exist) and
+    its checkpoint.bin checked against checkpoint_sha256; returns run_dir. ValueError for a
+    damaged archive, a member that is not a plain file inside the directory, or a checkpoint that
+    does not match: nothing is left behind then."""
+    if os.path.exists(run_dir):
+        raise ValueError(f"{run_dir} exists: not overwritten")
+    tmp = _tmp(run_dir)
+    try:
+        with tarfile.open(src_xz, "r:xz") as tar:
+            members = tar.getmembers()
+            for m in members:
+                if not (m.isfile() or m.isdir()) or os.path.isabs(m.name) or \
+                        ".." in m.name.split("/"):
+                    raise ValueError(f"{src_xz}: member {m.name!r} is not a file of a run directory")
+            for m in members:
+                dest = os.path.join(tmp, m.name)
+                if m.isdir():
+                    os.makedirs(dest, exist_ok=True)
+                    continue
+                os.makedirs(os.path.dirname(dest), exist_ok=True)
+                with tar.extractfile(m) as src, open(dest, "wb") as dst:
+                    shutil.copyfileobj(src, dst, 1 << 20)
+                os.utime(dest, (m.mtime, m.mtime))
+        ck = os.path.join(tmp, "checkpoint.bin")
+        got = sha256_of(ck) if os.path.isfile(ck) else "none"
+        if got != checkpoint_sha256:
+            raise ValueError(f"{src_xz}: its checkpoint.bin has sha256 {got[:12]}…, the digest "
+                             f"says {checkpoint_sha256[:12]}…")
+    except (tarfile.TarError, lzma.LZMAError, EOFError, OSError, ValueError) as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if isinstance(exc, ValueError):
+            raise
+        raise ValueError(f"{src_xz} is damaged: {exc}") from exc
+    os.replace(tmp, run_dir)
+    return run_dir
 
 
 def initial_state_run(path: str) -> str:

@@ -1,14 +1,17 @@
 #!/usr/bin/python3
 """Unit tests of python/paper.py's persistence across sessions (ctest unit_test_paper_pipeline):
-the final-state store (lzma, sha256), the skip rules (decide) and a pipeline run with a fake
-oscillon that writes finished run directories at once — a few seconds, no real binary.
+the final-state store (lzma, sha256), the packed run directories of stopped runs (tar + lzma,
+checkpoint sha256), the skip rules (decide) and a pipeline run with a fake oscillon that writes
+finished run directories at once — a few seconds, no real binary.
 
     /usr/bin/python3 tests/unit/test_paper_pipeline.py    (exit status 77: numpy/h5py missing)
 """
 import io
 import json
 import os
+import shutil
 import sys
+import tarfile
 import tempfile
 import time
 import unittest
@@ -113,6 +116,67 @@ class FinalState(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "damaged"):
             results.unpack_final_state(self.xz, dest, self.rec["sha256"])
         self.assertEqual([f for f in os.listdir(self.dir) if f.endswith(".tmp")], [])
+
+
+class RunDirArchive(unittest.TestCase):
+    """store_run_dir / unpack_run_dir: the same files back, or a ValueError and nothing left."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.run = os.path.join(self.tmp.name, "out", "r")
+        os.makedirs(os.path.join(self.run, "images"))
+        self.files = {"checkpoint.bin": os.urandom(3000) + bytes(30000),
+                      "status.json": b'{"state": "stopped", "cycle": 30}',
+                      "trajectory.gsd": os.urandom(2000), "images/a.png": b"png"}
+        for name, data in self.files.items():
+            with open(os.path.join(self.run, name), "wb") as fh:
+                fh.write(data)
+        self.xz = os.path.join(self.tmp.name, "results", "r", results.RESUME_XZ)
+        self.rec = results.store_run_dir(self.run, self.xz)
+        self.dest = os.path.join(self.tmp.name, "other", "r")
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def unpacked(self):
+        got = {}
+        for base, _dirs, names in os.walk(self.dest):
+            for n in names:
+                with open(os.path.join(base, n), "rb") as fh:
+                    got[os.path.relpath(os.path.join(base, n), self.dest)] = fh.read()
+        return got
+
+    def test_record_and_round_trip(self):
+        self.assertEqual(self.rec["cycle"], 30)
+        self.assertEqual(self.rec["checkpoint_sha256"],
+                         results.sha256_of(os.path.join(self.run, "checkpoint.bin")))
+        self.assertEqual(self.rec["bytes"], sum(len(d) for d in self.files.values()))
+        self.assertLess(self.rec["xz_bytes"], self.rec["bytes"])
+        os.makedirs(os.path.dirname(self.dest))
+        self.assertEqual(results.unpack_run_dir(self.xz, self.dest, self.rec["checkpoint_sha256"]),
+                         self.dest)
+        self.assertEqual(self.unpacked(), self.files)
+        with self.assertRaisesRegex(ValueError, "exists"):  # never over a directory
+            results.unpack_run_dir(self.xz, self.dest, self.rec["checkpoint_sha256"])
+
+    def test_wrong_checkpoint_damage_and_foreign_members_are_refused(self):
+        os.makedirs(os.path.dirname(self.dest))
+        with self.assertRaisesRegex(ValueError, "sha256"):
+            results.unpack_run_dir(self.xz, self.dest, "0" * 64)
+        os.truncate(self.xz, 200)
+        with self.assertRaisesRegex(ValueError, "damaged"):
+            results.unpack_run_dir(self.xz, self.dest, self.rec["checkpoint_sha256"])
+        with tarfile.open(self.xz, "w:xz") as tar:  # a member outside the run directory
+            tar.add(os.path.join(self.run, "status.json"), arcname="../escape.json")
+        with self.assertRaisesRegex(ValueError, "not a file of a run directory"):
+            results.unpack_run_dir(self.xz, self.dest, self.rec["checkpoint_sha256"])
+        self.assertEqual(os.listdir(os.path.dirname(self.dest)), [])  # nothing left behind
+        self.assertFalse(os.path.exists(os.path.join(self.tmp.name, "other", "escape.json")))
+
+    def test_no_checkpoint_no_archive(self):
+        os.remove(os.path.join(self.run, "checkpoint.bin"))
+        with self.assertRaisesRegex(ValueError, "no checkpoint.bin"):
+            results.store_run_dir(self.run, self.xz + ".2")
 
 
 class SkipRules(unittest.TestCase):
@@ -423,6 +487,48 @@ class FillFreeCores(WithFakeBinary):
         self.assertEqual(pipeline.run_state(os.path.join(self.out, "huge")), "stopped")
         self.assertEqual(results.read_digest(self.results, "huge")["state"], "stopped")
         self.assertEqual(rc, 1)  # not every run finished
+
+    def test_a_stopped_run_continues_on_another_machine(self):
+        R = runs.Run
+        chain = [R("cont1", FILE, (), "fig3", "mu0.1"), R("huge", FILE, (), "fig3", "mu0.2")]
+        pipe, rc, logged, wall = self.execute(chain, 1, 3.0)
+        self.assertEqual(pipe.outcome["huge"], "stopped", logged)
+        xz = os.path.join(self.results, "huge", results.RESUME_XZ)
+        rec = results.read_digest(self.results, "huge")["resume"]
+        self.assertEqual(rec["cycle"], 3)
+        self.assertEqual(rec["checkpoint_sha256"],
+                         results.sha256_of(os.path.join(self.out, "huge", "checkpoint.bin")))
+        self.assertTrue(os.path.exists(xz))
+        self.assertIn("pack   huge: its run directory at cycle 3", logged)
+        # Another machine: results/ only. huge is unpacked and resumed, not started afresh.
+        shutil.rmtree(os.path.join(self.out, "huge"))
+        os.environ["FAKE_SLOW"] = "prep:1.5"
+        pipe, rc, logged, wall = self.execute(chain, 1, 600.0)
+        self.assertIn("unpack huge: its run directory at cycle 3", logged)
+        self.assertIn("resume huge", logged)
+        self.assertNotIn("run    huge", logged)
+        self.assertEqual(self.invocations("huge"), ["run"])  # the first machine's, from the archive
+        self.assertEqual((rc, pipe.outcome["huge"]), (0, "finished"), logged)
+        # Finished: the archive and its record are gone.
+        self.assertFalse(os.path.exists(xz))
+        self.assertNotIn("resume", results.read_digest(self.results, "huge"))
+
+    def test_no_run_packs_nothing(self):
+        R = runs.Run
+        chain = [R("huge", FILE, (), "fig3", "mu0.2")]
+        d = os.path.join(self.out, "huge")
+        os.makedirs(d)
+        for name, text in (("config.toml", ""), ("checkpoint.bin", "cycle 3"),
+                           ("status.json", '{"state": "stopped", "cycle": 3, "wall_s": 1.0}')):
+            with open(os.path.join(d, name), "w") as fh:
+                fh.write(text)
+        xz = os.path.join(self.results, "huge", results.RESUME_XZ)
+        for pack in (False, True):  # --no-run (it may run beside a pipeline), then a pipeline
+            pipe = pipeline.Pipeline("full", chain, self.out, self.results, self.binary, 1,
+                                     pack_stopped=pack)
+            with redirect_stdout(io.StringIO()):
+                rec = pipe.keep_run_dir(chain[0], "stopped")
+            self.assertEqual((rec is not None, os.path.exists(xz)), (pack, pack))
 
     def test_the_shortest_fills_first(self):
         R = runs.Run
