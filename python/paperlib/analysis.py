@@ -349,8 +349,16 @@ def order_kept(prep: dict, cont: dict) -> dict:
 
 def report_patterns(digests: Dict[str, dict]) -> dict:
     """Figs. 3 and 4: every case's pattern summary (the friction threshold and the comparisons
-    are drawn from them in build_report)."""
-    return {v: dg["analysis"] for v, dg in digests.items()}
+    are drawn from them in build_report); a run not finished yet is marked "partial" (its
+    cycles done and state): it is shown, and given no verdict."""
+    out = {}
+    for v, dg in digests.items():
+        a = dg.get("analysis")
+        if a and dg.get("state") != "finished":
+            a = {**a, "partial": f"{dg.get('cycles_done', '?')}/{dg.get('cycles', '?')} cycles, "
+                                 f"{dg.get('state', '?')}"}
+        out[v] = a
+    return out
 
 
 def plot_order(digests: Dict[str, dict], path: str, title: str) -> bool:

@@ -114,12 +114,17 @@ def fig3_order_section(f: Dict[str, dict], paper_text: Dict[str, str], R: "Repor
             continue
         prep = f.get(FIG3_PREPARATION.get(v, "squares"))
         k = order_kept(prep or {}, f[v])
-        verdict[v] = k["ordered"]
+        partial = f[v].get("partial")
+        verdict[v] = None if partial else k["ordered"]
         word = {True: "ordered", False: "disordered", None: "n/a"}[k["ordered"]]
+        if partial:
+            word = f"so far {word} (partial run: {partial}; no verdict)"
         sec.append(f"| {v} | {paper_text.get(v, '')} | {fnum(k['ref'])} | {fnum(k['late'])} | "
                    f"{fnum(k['kept'])} | {cycles(k['t_decline'])} | {cycles(k['t_lost'])} | {word} |")
         expect = {"a": True, "b": False, "c": False, "e0w0.1": False, "walls-b": False,
                   "smoothwalls-b": False}.get(v)
+        if partial:
+            continue
         if expect is not None:
             R.compare(f"fig3 ({v}): the local square order is kept", paper_text.get(v, ""), word,
                       None if k["ordered"] is None else k["ordered"] == expect, tol="kept ≥ 0.5")
@@ -488,14 +493,27 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
             if not p:
                 continue
             lab = lambda c: ", ".join(f"{k} {n}" for k, n in sorted(c.items(), key=lambda kv: -kv[1]))
-            sec.append(f"| {v} | {paper_text.get(v, 'stable squares (t < 0)')} | {lab(p['labels'])} | "
+            case = v + (f" (partial: {p['partial']})" if p.get("partial") else "")
+            sec.append(f"| {case} | {paper_text.get(v, 'stable squares (t < 0)')} | {lab(p['labels'])} | "
                        f"{lab(p['labels_late'])} | {p['psi2']:.2f} | {p['psi4']:.2f} | {p['psi6']:.2f} | "
                        f"{fnum(p.get('psi4_local', nan()))} | {fnum(p.get('psi6_local', nan()))} | "
                        f"{p['contrast']:.1f} | {p['pattern_wavelength']:.1f} |")
+            if p.get("partial"):
+                continue
             expect = {"fig4": {"a": "stripes", "b": "stripes"}}.get(key, {}).get(v)
             if expect:
                 R.compare(f"{key} ({v}): majority pattern label in the second half",
                           paper_text.get(v, "squares"), p["majority_late"], p["majority_late"] == expect)
+            # Sec. IV B: e0 = 0.3 "did not yield stable patterns": the frictional grains'
+            # squares (a) and hexagons (c) do not form (for (b), stripes form at e0 = 0.7 too).
+            frictional = {"fig4": {"a-e03": "squares", "c-e03": "hexagons"}}.get(key, {}).get(v)
+            if frictional:
+                R.compare(f"{key} ({v}): the frictional grains' {frictional} form at e0 = 0.3",
+                          "no (\"did not yield stable patterns\")",
+                          f"{p['majority_late']} (ψ4 loc {fnum(p.get('psi4_local', nan()))}, "
+                          f"ψ6 loc {fnum(p.get('psi6_local', nan()))})",
+                          p["majority_late"] != frictional,
+                          note="majority pattern label in the second half")
         if key == "fig3":
             sec += fig3_order_section(f, paper_text, R)
         osc = (f.get("b") or {}).get("oscillation")

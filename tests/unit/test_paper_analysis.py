@@ -1,14 +1,15 @@
 #!/usr/bin/python3
 """Unit tests of python/paper.py's analysis functions on synthetic data with known answers
 (ctest unit_test_paper_analysis): the period of Fig. 4(b)'s oscillating stripes, the local
-square order of Fig. 3, the pattern wavelength of Fig. 1, the peaks' wander of Fig. 2.
+square order of Fig. 3 (and no verdict on a run not finished yet), the pattern wavelength of
+Fig. 1, the peaks' wander of Fig. 2.
 
     /usr/bin/python3 tests/unit/test_paper_analysis.py    (exit status 77: numpy/h5py missing)
 """
 import math
 import unittest
 
-from paper_module import analysis, common, digest  # exits 77 without numpy/h5py
+from paper_module import analysis, common, digest, report  # exits 77 without numpy/h5py
 import numpy as np  # noqa: E402
 
 
@@ -185,6 +186,29 @@ class OrderKept(unittest.TestCase):
     def test_no_order_to_keep(self):
         prep = {"order": {"psi4_local": [0.45] * 5, "t": [2, 4, 6, 8, 10]}}
         self.assertIsNone(analysis.order_kept(prep, {"psi4_local": 0.45})["ordered"])
+
+
+class PartialRuns(unittest.TestCase):
+    """A run not finished yet (a digest "stopped" or "running") is shown, marked, and given no
+    verdict: its order may still fall in the cycles it has not run."""
+
+    def test_marked_and_no_verdict(self):
+        prep = {"order": {"psi4_local": [0.84] * 5, "t": [2, 4, 6, 8, 10]}, "psi4_local": 0.84}
+        kept = {"order": {"psi4_local": [0.84] * 5, "t": [2, 4, 6, 8, 10]}, "psi4_local": 0.84}
+        digests = {"squares": {"state": "finished", "analysis": prep},
+                   "walls-squares": {"state": "finished", "analysis": prep},
+                   "a": {"state": "finished", "analysis": kept},
+                   "walls-b": {"state": "stopped", "cycles_done": 11, "cycles": 60, "analysis": kept}}
+        f = analysis.report_patterns(digests)
+        self.assertNotIn("partial", f["a"])
+        self.assertEqual(f["walls-b"]["partial"], "11/60 cycles, stopped")
+        R = report.Report()
+        sec = report.fig3_order_section(f, {"a": "squares persist", "walls-b": "disordered"}, R)
+        whats = [c["what"] for c in R.comparisons]
+        self.assertIn("fig3 (a): the local square order is kept", whats)
+        self.assertFalse(any("walls-b" in w for w in whats), whats)  # ordered so far: no "no"
+        row = next(line for line in sec if line.startswith("| walls-b"))
+        self.assertIn("so far ordered (partial run: 11/60 cycles, stopped; no verdict)", row)
 
 
 class PatternWavelength(unittest.TestCase):
