@@ -385,7 +385,7 @@ class Pipeline:
                 if init is None:
                     continue
             log(f"fill   {r.name}: a free core and nothing else fits the budget: started to be "
-                f"stopped at its end (resumable on this machine)")
+                f"stopped at its end (resumable: its run directory is packed into results/)")
             self.outcome[r.name] = "stopped"
             self.messages[r.name] = "a filler (--fill): started to be stopped at the budget's end"
             self.launch(r, action, init)
