@@ -552,8 +552,9 @@ def analyse(runs: List[Run], digests: Dict[str, dict], results_dir: str,
              "t = 0: (b) mu_w = 0, (c) mu_w = 0 and e0_w = 0.5, (a) unchanged",
              (("squares", "t < 0: squares"), ("a", "(a)"), ("b", "(b)"), ("c", "(c)")))
         grid(dg, "fig3_threshold", "fig3_threshold.png", "Fig. 3 text: the plate's friction mu_w "
-             "lowered at t = 0 (e0_w = 0.7; last row mu_w = 0, e0_w = 0.1)",
-             [(f"mu{mu}", f"mu_w = {mu}") for mu in FIG3_MU_W] + [("e0w0.1", "e0_w = 0.1")])
+             "lowered at t = 0 (e0_w = 0.7; then mu_w = 0 with e0_w = 0.1, and mu_g = mu_w = 0)",
+             [(f"mu{mu}", f"mu_w = {mu}") for mu in FIG3_MU_W] + [("e0w0.1", "e0_w = 0.1"),
+                                                                   ("nofriction", "mu_g = mu_w = 0")])
         grid(dg, "fig3_sidewalls", "fig3_sidewalls.png", "Fig. 3 text: rigid sidewalls, squares "
              "grown (t < 0), then mu_w = 0 at t = 0",
              (("walls-squares", "frictional walls\nt < 0"), ("walls-b", "frictional walls\nmu_w = 0"),

@@ -571,7 +571,7 @@ def stripe_oscillation(run: RunDir, stage: int) -> Tuple[dict, Dict[str, np.ndar
 # (role, variant) -> (stage: 0 the first, -1 the last; cycles after the stage's start, a
 # negative one counted back from its end).
 FIG3_PREPARATIONS = ("squares", "walls-squares", "smoothwalls-squares")
-FIG3_CONTINUATIONS = ("a", "b", "c", *(f"mu{mu}" for mu in FIG3_MU_W), "e0w0.1", "walls-b",
+FIG3_CONTINUATIONS = ("a", "b", "c", *(f"mu{mu}" for mu in FIG3_MU_W), "e0w0.1", "nofriction", "walls-b",
                       "smoothwalls-b")
 SNAPSHOTS = {**{("fig3", v): (0, (20, 50, -2)) for v in FIG3_PREPARATIONS},
              **{("fig3", v): (-1, (0, 10, 20, 40, -2)) for v in FIG3_CONTINUATIONS},

@@ -75,7 +75,7 @@ def pipeline_wall_text(pipe: "Pipeline", wall: float) -> str:
 
 
 # The order of the cases in the Fig. 3 and Fig. 4 tables: as the paper tells them.
-CASE_ORDER = ("squares", "a", "b", "c", *(f"mu{mu}" for mu in FIG3_MU_W), "e0w0.1",
+CASE_ORDER = ("squares", "a", "b", "c", *(f"mu{mu}" for mu in FIG3_MU_W), "e0w0.1", "nofriction",
               "walls-squares", "walls-b", "smoothwalls-squares", "smoothwalls-b",
               "flat-e03", "a-e03", "b-e03", "c-e03")
 
@@ -86,8 +86,8 @@ def case_order(v: str) -> Tuple[int, str]:
 
 def fig3_order_section(f: Dict[str, dict], paper_text: Dict[str, str], R: "Report") -> List[str]:
     """Fig. 3's verdicts from the local square order (order_kept): the table, the comparisons
-    with the paper (squares at t = 0; kept in (a), lost in (b), (c), e0_w = 0.1 and with
-    sidewalls; lost within ~20 cycles in (b), (c)) and the friction threshold of the mu_w scan."""
+    with the paper (squares at t = 0; kept in (a), lost in (b), (c), e0_w = 0.1, mu_g = mu_w = 0
+    and with sidewalls; lost within ~20 cycles in (b), (c)) and the friction threshold of the mu_w scan."""
     sec = ["", f"Local square order (ψ4 loc; random points {RANDOM_PSI4:.2f}, a perfect lattice 1). "
            f"A preparation is square-ordered at ψ4 loc ≥ {ORDERED_PSI4:.2f} (halfway); a "
            "continuation keeps the order when kept = (late − 0.44)/(t = 0 − 0.44) ≥ 0.5, and "
@@ -121,7 +121,7 @@ def fig3_order_section(f: Dict[str, dict], paper_text: Dict[str, str], R: "Repor
             word = f"so far {word} (partial run: {partial}; no verdict)"
         sec.append(f"| {v} | {paper_text.get(v, '')} | {fnum(k['ref'])} | {fnum(k['late'])} | "
                    f"{fnum(k['kept'])} | {cycles(k['t_decline'])} | {cycles(k['t_lost'])} | {word} |")
-        expect = {"a": True, "b": False, "c": False, "e0w0.1": False, "walls-b": False,
+        expect = {"a": True, "b": False, "c": False, "e0w0.1": False, "nofriction": False, "walls-b": False,
                   "smoothwalls-b": False}.get(v)
         if partial:
             continue
@@ -460,7 +460,8 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
             ("fig3", "Fig. 3 — square pattern, plate friction removed",
              {"a": "squares persist", "b": "disordered within ~20 cycles", "c": "disordered",
               **{f"mu{mu}": "squares" if mu > 0.3 else "disordered" for mu in FIG3_MU_W},
-              "e0w0.1": "disordered", "walls-b": "disordered", "smoothwalls-b": "disordered"}),
+              "e0w0.1": "disordered", "nofriction": "disordered (as b, c)", "walls-b": "disordered",
+              "smoothwalls-b": "disordered"}),
             ("fig4", "Fig. 4 — frictionless grains, switched from a flat layer",
              {"a": "unstable stripelike structure", "b": "stripes, oscillating (period ≈ 40T)",
               "c": "irregularly moving peaks, sometimes stripelike or cellular",

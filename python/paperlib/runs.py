@@ -115,8 +115,9 @@ def full_runs() -> List[Run]:
 
 
 # Fig. 3 text: "the square pattern is stable only for mu_w > 0.3"; "even reducing e0_w to 0.1 did
-# not stabilize the pattern". Continuations of fig3-squares with the plate's friction set to
-# each value (0 is case b, 0.5 case a).
+# not stabilize the pattern"; "we observed the same qualitative behavior when also the
+# grain-grain friction was removed". Continuations of fig3-squares with the plate's friction set
+# to each value (0 is case b, 0.5 case a), with e0_w = 0.1, and with mu_g = mu_w = 0.
 FIG3_MU_W = (0.1, 0.2, 0.3, 0.4)
 
 
@@ -127,6 +128,9 @@ def fig3_threshold_runs() -> List[Run]:
     runs.append(Run("fig3-e01", "paper/runs/fig3-continue.toml", ("plate.mu=0", "plate.e0=0.1"),
                     "fig3", "e0w0.1", start_from="fig3-squares",
                     what="Fig. 3 text: mu_w = 0 and e0_w = 0.1"))
+    runs.append(Run("fig3-nofriction", "paper/runs/fig3-continue.toml", ("grains.mu=0", "plate.mu=0"),
+                    "fig3", "nofriction", start_from="fig3-squares",
+                    what="Fig. 3 text: grain-grain friction removed too (mu_g = mu_w = 0)"))
     return runs
 
 
@@ -199,7 +203,8 @@ ESTIMATED_WALL_S = {
                                       ("fig4-b", 2910), ("fig4-c", 3414))},
     **{n: 100 * FIG3_PREPARATION_CYCLE_S for n in ("fig3-squares", "fig3-walls-squares",
                                                    "fig3-smoothwalls-squares")},
-    **{n: 60 * FIG3_CONTINUATION_CYCLE_S for n in ("fig3-a", "fig3-b", "fig3-c", "fig3-e01", "fig3-walls-b",
+    **{n: 60 * FIG3_CONTINUATION_CYCLE_S for n in ("fig3-a", "fig3-b", "fig3-c", "fig3-e01",
+                                                   "fig3-nofriction", "fig3-walls-b",
                                       "fig3-smoothwalls-b", *(f"fig3-mu{mu}" for mu in FIG3_MU_W))},
     "fig4-flat-e03": 20 * E03_FLAT_CYCLE_S,
     **{f"fig4-{v}-e03": 60 * E03_SWITCHED_CYCLE_S for v in "abc"},
