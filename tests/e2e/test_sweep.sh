@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end tests of `oscillon sweep` run locally (issue: parameter sweeps and phase diagrams).
 #   bash tests/e2e/test_sweep.sh <oscillon binary> <source dir>
-# Checks, on a sweep of 4 tiny runs (200 grains, 26 cycles each; about 20-40 s in all on 2 cores):
+# Checks, on a sweep of 4 tiny runs (200 grains, 86 cycles each, ~0.7 s per point: long enough
+# that a point is still running a moment after its first checkpoint; about 30-50 s in all):
 #   * axes with a bad key, a value out of range, an empty range or an empty list are refused
 #     with exit status 2 and a message naming the axis; nothing is written;
 #   * `oscillon check` validates a sweep file; `--list` prints the points;
@@ -36,7 +37,7 @@ name = "warm"
 cycles = 6
 [[base.stage]]
 name = "measure"
-cycles = 20
+cycles = 80
 [axes]
 "drive.Gamma" = "2.5:0.5:3.0"
 drive.fstar = [0.3, 0.5]
@@ -107,7 +108,7 @@ for r in rows:
         assert math.isfinite(float(r[k])), (k, r[k])
     assert float(r["collisions_per_grain"]) > 0
     assert float(r["wall_s"]) > 0
-    assert r["cycles_done"] == r["cycles"] == "26"
+    assert r["cycles_done"] == r["cycles"] == "86"
 pts = list(csv.DictReader(open(d + "/points.csv")))
 assert [p["drive.Gamma"] for p in pts] == ["2.5", "2.5", "3", "3"]
 with h5py.File(d + "/summary.h5", "r") as f:
@@ -135,8 +136,8 @@ grep -q "^0003	finished	3	0.5$" "$work/list.out" && pass "--list prints the poin
 
 # --- stopped half way, then started again ---------------------------------------------------------------
 "$OSC" sweep "$work/sweep.toml" -o "$work/kill" -j 1 --no-plots > "$work/kill1.out" 2>&1 & pid=$!
-for _ in $(seq 1 600); do [ -e "$work/kill/points/0001/checkpoint.bin" ] && break; sleep 0.05; done
-sleep 0.2
+for _ in $(seq 1 600); do [ -e "$work/kill/points/0001/checkpoint.bin" ] && break; sleep 0.02; done
+# at once: the checkpoint is written atomically, and the point has ~80 cycles to go
 kill -TERM $pid; wait $pid; rc=$?
 state() { $PY -c 'import json,sys; print(json.load(open(sys.argv[1]))["state"])' "$work/kill/points/$1/status.json" 2>/dev/null || echo absent; }
 s0=$(state 0000); s1=$(state 0001); s2=$(state 0002)
