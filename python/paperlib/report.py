@@ -591,6 +591,14 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
               f"the whole of `make paper` costs about {(tot_wall + left) / 3600:.0f} core-hours "
               f"on this machine: {(tot_wall + left) / 3600 / pipe.jobs:.0f} h of wall time on "
               f"its {pipe.jobs} cores.", "")
+    elif mode == "full":
+        hours = tot_wall / 3600 / pipe.jobs
+        R.add(f"Every run has finished. The whole of `make paper` costs {tot_wall / 3600:.1f} "
+              f"core-hours on this machine: {hours:.1f} h of wall time on its {pipe.jobs} cores "
+              f"with both kept busy (here it was spread over sessions, with the binaries listed "
+              f"at the top). The issue's goal, well under two hours on the {pipe.jobs} cores, is "
+              f"**not met**: that needs about {hours / 1.5:.0f}× the present speed "
+              f"(docs/performance.md).", "")
     if facts:
         R.add("## Facts asserted by the quick mode", "",
               "Checked by `tests/e2e/test_paper_quick.sh` (from `summary.json`). Fact (b) is the "
