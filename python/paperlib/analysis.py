@@ -459,8 +459,10 @@ def snapshot_grid(rows: List[Tuple[str, dict, Dict[str, np.ndarray]]], path: str
                              fontsize=7)
             if j == 0:
                 ax.set_ylabel(label, fontsize=8)
-    fig.suptitle("\n".join(textwrap.wrap(title, 26 * ncol)), fontsize=9)
-    fig.tight_layout()
+    lines = textwrap.wrap(title, 26 * ncol)
+    fig.suptitle("\n".join(lines), fontsize=9)
+    # the panels below the title: ~0.17 inch per title line and a margin
+    fig.tight_layout(rect=(0, 0, 1, 1 - (0.12 + 0.17 * len(lines)) / fig.get_figheight()))
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return True
