@@ -165,12 +165,12 @@ class Pipeline:
                                 or last_error_line(os.path.join(d, "log.txt")))
             if r.name in self.dependents and doc["state"] == "finished":
                 doc["final_state"] = self.keep_final_state(r)
-            resume = self.keep_run_dir(r, doc["state"])
+            resume = self.keep_packed_run(r, doc["state"])
             if resume:
                 doc["resume"] = resume
             write_digest_files(self.results, r.name, doc, arrays)
             if not resume:
-                self.drop_run_dir(r)
+                self.drop_packed_run(r)
         except Exception as exc:  # a damaged run directory must not stop the pipeline: report
             traceback.print_exc()
             log(f"note   {r.name}: cannot write its digest ({exc})")
@@ -190,7 +190,7 @@ class Pipeline:
             f"({rec['xz_bytes'] / 1e6:.1f} MB)")
         return rec
 
-    def keep_run_dir(self, r: Run, state: str) -> Optional[dict]:
+    def keep_packed_run(self, r: Run, state: str) -> Optional[dict]:
         """The record of r's packed run directory (digest.json "resume") while r is not finished:
         packed afresh from a stopped directory that no process of this pipeline is running (unless
         the stored archive already holds its checkpoint), else the stored one, an earlier restart
@@ -210,7 +210,7 @@ class Pipeline:
             f"-> {xz} ({rec['xz_bytes'] / 1e6:.1f} MB): another machine continues it from there")
         return rec
 
-    def drop_run_dir(self, r: Run) -> None:
+    def drop_packed_run(self, r: Run) -> None:
         xz = os.path.join(self.results, r.name, RESUME_XZ)
         if os.path.exists(xz):
             os.remove(xz)

@@ -527,7 +527,7 @@ class FillFreeCores(WithFakeBinary):
             pipe = pipeline.Pipeline("full", chain, self.out, self.results, self.binary, 1,
                                      pack_stopped=pack)
             with redirect_stdout(io.StringIO()):
-                rec = pipe.keep_run_dir(chain[0], "stopped")
+                rec = pipe.keep_packed_run(chain[0], "stopped")
             self.assertEqual((rec is not None, os.path.exists(xz)), (pack, pack))
 
     def test_the_shortest_fills_first(self):
