@@ -287,7 +287,11 @@ class Pipeline:
         rec = dd.get("final_state") or {}
         xz = os.path.join(self.results, dep, FINAL_STATE_XZ)
         if not rec.get("sha256") or not os.path.exists(xz):
-            return None, f"its initial state {dep} finished, but neither {dep_dir} nor {xz} is here"
+            rel = os.path.relpath(xz, ROOT)
+            return None, (f"its initial state {dep} finished, but neither {dep_dir} nor {xz} is here "
+                          f"(a final state is taken out of the tree once every run starting from it "
+                          f"has finished: `git log --diff-filter=D -- {rel}` names the commit that "
+                          f"removed it, and `git checkout <that commit>~1 -- {rel}` brings it back)")
         try:
             path = unpack_final_state(xz, os.path.join(self.out, dep + FINAL_STATE_SUFFIX),
                                       rec["sha256"])

@@ -321,6 +321,12 @@ class PipelineWithFakeBinary(WithFakeBinary):
         self.assertIn("sha256", pipe.messages["kid"])
         self.assertEqual(pipe.started, 0)
 
+    def test_removed_final_state_blocks_the_dependent_and_says_where_it_is(self):
+        os.remove(os.path.join(self.results, "sq", results.FINAL_STATE_XZ))
+        pipe, rc, logged = self.execute(self.runs[:2])
+        self.assertEqual((rc, pipe.outcome["kid"], pipe.started), (1, "blocked", 0), logged)
+        self.assertIn("git log --diff-filter=D", pipe.messages["kid"])
+
     def test_only_and_digest_refresh(self):
         pipe, rc, logged = self.execute(selected=["partial"])
         self.assertEqual((rc, pipe.started), (0, 1), logged)
