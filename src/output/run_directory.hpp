@@ -1,6 +1,20 @@
 #pragma once
-// The files of a run directory (documented in docs/outputs.md).
+// A run directory (its files are documented in docs/outputs.md) and what is attached to a run
+// that writes one: the log, status.json, the initial state, and the observers (results file,
+// recorders, trajectory, progress, checkpointer). Shared by `oscillon run` / `resume` and the
+// Python module.
+#include <chrono>
+#include <fstream>
+#include <memory>
 #include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "core/snapshot.hpp"
+#include "io/checkpoint.hpp"
+#include "output/checkpointer.hpp"
+#include "output/results_file.hpp"
+#include "sim/observer.hpp"
 
 namespace osc::output {
 
@@ -15,6 +29,56 @@ struct RunDirectory {
   std::string trajectory() const { return dir + "/trajectory.gsd"; } // strobed particle snapshots
   std::string checkpoint() const { return dir + "/checkpoint.bin"; }
   std::string images() const { return dir + "/images"; }
+};
+
+// A log that goes to log.txt and, unless quiet, to stderr.
+class Log {
+ public:
+  Log(const std::string& path, bool quiet) : file_(path, std::ios::app), quiet_(quiet) {}
+  void operator()(const std::string& msg);
+
+ private:
+  std::ofstream file_;
+  bool quiet_;
+};
+
+// wall_s: seconds of wall-clock time the run has computed, summed over its sessions.
+void write_status(const RunDirectory& d, const std::string& state, const sim::RunPosition& p, double wall_s);
+
+// The wall_s of the run's status.json (0 when there is none).
+double previous_wall_seconds(const RunDirectory& d);
+
+// The initial state: random from the seed, or the grains of a saved checkpoint.
+Snapshot initial_state(const RunConfig& c);
+
+// A fresh run directory for `config`: refuses one that already holds a run unless `force`,
+// removes the files of an earlier run, writes config.toml, config.json and metadata.json
+// (run_file: where the configuration came from; overrides: the --set strings). Returns the
+// resolved configuration's TOML (what checkpoints are tied to).
+std::string start_run_directory(const RunDirectory& d, const RunConfig& config, const std::string& run_file,
+                                const std::vector<std::string>& overrides, bool force);
+
+// Everything attached to a run: results file, recorders, progress, checkpointer.
+struct Session {
+  RunDirectory dir;
+  RunConfig config;
+  std::string config_toml;
+  std::unique_ptr<ResultsFile> results;
+  std::vector<std::unique_ptr<sim::Observer>> observers;
+  Checkpointer* checkpointer = nullptr;
+  double wall_before = 0.0;  // seconds computed by earlier sessions
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+
+  double wall_seconds() const {
+    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  }
+  void status(const std::string& state, const sim::RunPosition& p) const {
+    write_status(dir, state, p, wall_seconds());
+  }
+
+  Session(const std::string& d, RunConfig c, std::string toml, bool fresh, bool quiet, double wall_before_s = 0.0);
+
+  void restore(const io::Checkpoint& ck);
 };
 
 }  // namespace osc::output
