@@ -9,8 +9,12 @@
 //    conserved by every collision, elastic or not, and by free flight (g = 0).
 //  * Perfectly rough elastic spheres (Pidduck's model) equipartition energy between the 3
 //    translational and 3 rotational degrees of freedom: <E_rot> / <E_trans> -> 1.
-//  * Driven layer with gravity: E_trans + E_rot + E_pot changes only by the work of the plate and
-//    the collisional losses: E(t) - E(0) = W_injected(t) - Q_dissipated(t).
+//  * Every collision of a frictional, an inelastic smooth and a driven run, audited from the
+//    states (collision_audit.hpp): Eqs. (4)-(8), momentum, angular momentum about the contact,
+//    and Walton's energy change, normal part -(1/2) m_r (1 - e^2) vn^2 and tangential part
+//    -(1/2) m_r K/(1+K) (1 - beta^2) |vs|^2, written in the test. Driven layer with gravity:
+//    E_trans + E_rot + E_pot changes by the plate's work sum J . u (u the plate velocity,
+//    computed in the test) less those losses; the engine's books must agree.
 //  * Hard spheres never overlap: find_overlaps(1e-9) is empty at every synchronisation and the
 //    deepest overlap seen at any collision is below 1e-9 sigma.
 #include <gtest/gtest.h>
@@ -19,6 +23,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "collision_audit.hpp"
 #include "physics_helpers.hpp"
 
 using namespace osc;
@@ -100,26 +105,53 @@ TEST(EngineConservation, ElasticRoughSpheresConserveEnergyMomentumAndEquipartiti
   EXPECT_NEAR(r.rot_over_trans_late, 1.0, 0.05);
 }
 
-// With a finite mu = 100 a few grazing collisions slide (beta < 1) and lose energy: the energy
-// books must still balance exactly, E(t) + Q_dissipated(t) = E(0).
-TEST(EngineConservation, RoughSpheresWithFiniteFrictionBalanceTheirBooks) {
-  const std::int64_t n = 1000;
+// Every collision audited from the states (collision_audit.hpp: Walton's rule, Eqs. 4-8, and
+// its energy change written in the test). Elastic rough grains with finite friction (e = 1,
+// beta0 = 0.6, mu = 0.5, g = 0): the normal part loses nothing, the tangential part loses
+// (1/2) m_r K/(1+K) (1 - beta^2) |vs|^2 in each collision, sticking (beta = beta0) and sliding
+// (beta < beta0) alike; the total kinetic energy of the states falls by exactly the sum, and the
+// engine's books agree.
+TEST(EngineConservation, FrictionalElasticCollisionsLoseWaltonsTangentialEnergy) {
+  const std::int64_t n = 300;
   const auto geo = bulk_box(n, 0.3);
   const auto s0 = sim::random_initial_state(geo, n, 11, 1.0, 0.0);
-  sim::Engine eng(geo, all(constant_e(1.0, 100.0, 1.0)), physics::Drive(0.0, 0.0), s0);
-  const double E0 = eng.energies().total();
-  double t = 0.0;
-  while (eng.counters().pair < 200'000) {
-    t += 1.0;
-    eng.advance_to(t);
-    const double E = eng.energies().translational + eng.energies().rotational;
-    ASSERT_NEAR(E + eng.counters().dissipated, E0, 1e-9 * E0);
-  }
-  std::printf("[mu=100] pairs %llu  dissipated/E0 %.3e\n",
-              static_cast<unsigned long long>(eng.counters().pair),
-              eng.counters().dissipated / E0);
-  EXPECT_GE(eng.counters().dissipated, 0.0);
-  EXPECT_LT(eng.counters().dissipated, 1e-2 * E0);  // only grazing collisions slide
+  const auto m = constant_e(1.0, 0.5, 0.6);
+  const auto a = audit_collisions(
+      [&] { return sim::Engine(geo, all(m), physics::Drive(0.0, 0.0), s0); }, 30.0, 0.0, 0.0);
+  const double dE = a.E_end - a.E_start;
+  std::printf("[audit mu=0.5 e=1] pairs %zu (%zu sliding, %zu sticking)  E0 %.4f  dE %.6e  "
+              "tangential loss %.6e  normal loss %.1e  books %.6e  worst %.2e\n",
+              a.pairs, a.sliding, a.sticking, a.E_start, dE, a.loss_tangential, a.loss_normal,
+              a.counters.dissipated, a.worst);
+  EXPECT_GE(a.pairs, 5000u);
+  EXPECT_GE(a.sliding, 500u);
+  EXPECT_GE(a.sticking, 500u);
+  EXPECT_EQ(a.loss_normal, 0.0);
+  EXPECT_GT(a.loss_tangential, 0.05 * a.E_start);  // the rough gas cools measurably
+  EXPECT_NEAR(dE, -a.loss_tangential, 1e-9 * a.E_start);
+  EXPECT_NEAR(a.counters.dissipated, a.loss_tangential, 1e-9 * a.E_start);
+}
+
+// Smooth grains (mu = 0) with Eq. (7), e0 = 0.7: only the normal part loses energy,
+// (1/2) m_r (1 - e^2) vn^2 per collision, e depending on vn; the tangential part nothing.
+TEST(EngineConservation, SmoothInelasticCollisionsLoseWaltonsNormalEnergy) {
+  const std::int64_t n = 300;
+  const auto geo = bulk_box(n, 0.2);
+  const auto s0 = sim::random_initial_state(geo, n, 13, 1.0, 0.0);
+  Material m = paper_material();
+  m.mu = 0.0;
+  const auto a = audit_collisions(
+      [&] { return sim::Engine(geo, all(m), physics::Drive(0.0, 0.0), s0); }, 30.0, 0.0, 0.0);
+  const double dE = a.E_end - a.E_start;
+  std::printf("[audit smooth Eq. 7] pairs %zu  E0 %.4f  dE %.6e  normal loss %.6e  tangential "
+              "loss %.1e  books %.6e  worst %.2e\n",
+              a.pairs, a.E_start, dE, a.loss_normal, a.loss_tangential, a.counters.dissipated,
+              a.worst);
+  EXPECT_GE(a.pairs, 2000u);
+  EXPECT_EQ(a.loss_tangential, 0.0);
+  EXPECT_GT(a.loss_normal, 0.2 * a.E_start);
+  EXPECT_NEAR(dE, -a.loss_normal, 1e-9 * a.E_start);
+  EXPECT_NEAR(a.counters.dissipated, a.loss_normal, 1e-9 * a.E_start);
 }
 
 // A cluster of grains expanding into a large periodic box, stopped before any grain reaches the
@@ -170,38 +202,57 @@ TEST(EngineConservation, AngularMomentumOfAnIsolatedClusterIsConserved) {
   }
 }
 
-// Energy balance of a driven frictional layer (paper materials, Gamma = 3, f* = 0.3):
-// E_trans + E_rot + E_pot - E(0) = injected - dissipated.
-TEST(EngineConservation, DrivenLayerEnergyBalance) {
+// Energy balance of a driven frictional layer (paper materials, Gamma = 3, f* = 0.3), from the
+// states: E_trans + E_rot + E_pot changes by the plate's work sum J . u (J = m dv measured at each
+// plate collision, u = A w cos(w t) computed here) less Walton's losses of every collision
+// (normal and tangential parts, collision_audit.hpp), each collision audited on its own; the
+// engine's injected/dissipated books must agree with these independent sums.
+TEST(EngineConservation, DrivenLayerEnergyBalanceFromStates) {
+  const std::int64_t n = 150;
+  const double Lx = 10.0, Ly = 10.0;
+  const auto geo = layer_box(Lx, Ly);
+  const auto drive = drive_from(3.0, 0.3, rest_depth(n, Lx, Ly));
+  const auto s0 = sim::random_initial_state(geo, n, 5, 0.5, drive.amplitude());
+  const double A = drive.amplitude(), f = drive.frequency();
+  const auto a = audit_collisions(
+      [&] { return sim::Engine(geo, all(paper_material()), drive, s0); }, 15.0 / f, A, f);
+  const double dE = a.E_end - a.E_start, predicted = a.work - a.loss_normal - a.loss_tangential;
+  std::printf("[audit driven] pairs %zu  walls %zu (%zu floored)  %zu sliding %zu sticking  "
+              "work %.5e (books %.5e)  losses %.5e + %.5e (books %.5e)  dE %.6e  predicted %.6e  "
+              "worst %.2e\n",
+              a.pairs, a.walls, a.floored, a.sliding, a.sticking, a.work, a.counters.injected,
+              a.loss_normal, a.loss_tangential, a.counters.dissipated, dE, predicted, a.worst);
+  EXPECT_GT(a.work, 1.0 * n);  // the plate did real work
+  EXPECT_GE(a.walls, 1000u);
+  EXPECT_GE(a.pairs, 5000u);
+  EXPECT_GT(a.loss_tangential, 0.0);
+  EXPECT_NEAR(dE, predicted, 1e-9 * a.work);
+  EXPECT_NEAR(a.counters.injected, a.work, 1e-9 * a.work);
+  EXPECT_NEAR(a.counters.dissipated, a.loss_normal + a.loss_tangential, 1e-9 * a.work);
+}
+
+// A driven frictional layer stays free of overlaps (Gamma = 3, f* = 0.3, 40 cycles).
+TEST(EngineConservation, DrivenLayerHasNoOverlaps) {
   const std::int64_t n = 500;
   const double Lx = 20.0, Ly = 20.0;
   const auto geo = layer_box(Lx, Ly);
   const auto drive = drive_from(3.0, 0.3, rest_depth(n, Lx, Ly));
   const auto s0 = sim::random_initial_state(geo, n, 5, 0.5, drive.amplitude());
   sim::Engine eng(geo, all(paper_material()), drive, s0);
-  const double E0 = eng.energies().total();
   const double period = 1.0 / drive.frequency();
   const int cycles = 40, checks_per_cycle = 8;
-  double worst_rel = 0.0;
   for (int k = 1; k <= cycles * checks_per_cycle; ++k) {
     eng.advance_to(k * period / checks_per_cycle);
     eng.synchronize();
-    const auto& c = eng.counters();
-    const double balance = eng.energies().total() - E0 - (c.injected - c.dissipated);
-    worst_rel = std::max(worst_rel, std::abs(balance) / std::max(c.injected, 1.0));
     const auto ov = eng.find_overlaps(1e-9);
     ASSERT_TRUE(ov.empty()) << "overlap " << ov[0].depth << " between " << ov[0].i << " and "
                             << ov[0].j << " at t = " << ov[0].time;
   }
   const auto& c = eng.counters();
-  std::printf("[driven] A %.4f f %.4f  collisions/grain/cycle %.1f  injected %.4e  dissipated "
-              "%.4e  max |balance|/injected %.3e  worst overlap %.3e\n",
+  std::printf("[driven] A %.4f f %.4f  collisions/grain/cycle %.1f  worst overlap %.3e\n",
               drive.amplitude(), drive.frequency(),
-              static_cast<double>(c.collisions()) / n / cycles, c.injected, c.dissipated,
-              worst_rel, eng.worst_collision_overlap().depth);
-  EXPECT_GT(c.injected, 10.0 * n);  // the plate did real work
+              static_cast<double>(c.collisions()) / n / cycles, eng.worst_collision_overlap().depth);
   EXPECT_GT(c.plate, 1000u);
-  EXPECT_LE(worst_rel, 1e-9);
   EXPECT_LT(eng.worst_collision_overlap().depth, 1e-9);
   // Grains stay above the plate (find_overlaps checked the plate gap) and keep spinning.
   EXPECT_GT(eng.energies().rotational, 0.0);

@@ -11,6 +11,7 @@
 //   whose solution is Haff's law
 //       T(t) = T0 / (1 + t/t0)^2,   1/t0 = (1 - e^2) omega_E(T0) / 6,
 //   and the collisions per particle up to t are  tau(t) = (6 / (1 - e^2)) ln(1 + t/t0).
+//   Each collision's loss is audited from the states in the second test.
 //   (The Sonine correction of the homogeneous cooling state, a2 ~ -0.015 at e = 0.9, changes
 //   the cooling rate by 3 a2 / 16 ~ -0.3%: well within the tolerance.)
 // Valid while the gas stays homogeneous: we stop at t = t0 (T = T0/4, ~22 collisions per
@@ -21,6 +22,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "collision_audit.hpp"
 #include "physics_helpers.hpp"
 
 using namespace osc;
@@ -42,7 +44,6 @@ TEST(EngineHaff, HomogeneousCoolingFollowsHaffsLaw) {
   eng.set_materials(all(constant_e(e)));
   const double t_start = eng.time();
   const double T0 = temperature(eng.snapshot());
-  const double E0 = eng.energies().translational;
   const auto c0 = eng.counters();
   const double omega0 = enskog_collision_frequency(density, T0, phi);
   const double t0 = 6.0 / ((1.0 - e * e) * omega0);
@@ -66,9 +67,6 @@ TEST(EngineHaff, HomogeneousCoolingFollowsHaffsLaw) {
       std::printf("[haff] t/t0 %.2f  T/T0 %.5f  Haff %.5f  ratio %.4f  coll/particle %.3f (Haff "
                   "%.3f)\n",
                   s, T / T0, haff / T0, T / haff, tau, tau_haff);
-    // The energy books: what left the translational energy was dissipated in collisions.
-    const double E = eng.energies().translational;
-    EXPECT_NEAR(E0 - E, eng.counters().dissipated - c0.dissipated, 1e-9 * E0);
     // Momentum stays zero (homogeneous cooling has no mean flow).
     EXPECT_LT(norm(total_momentum(snap)), 1e-9);
   }
@@ -78,4 +76,30 @@ TEST(EngineHaff, HomogeneousCoolingFollowsHaffsLaw) {
   EXPECT_LT(worst_tau, 0.03);
   EXPECT_TRUE(eng.find_overlaps(1e-9).empty());
   EXPECT_LT(eng.worst_collision_overlap().depth, 1e-9);
+}
+
+// The cooling's mechanism, collision by collision (collision_audit.hpp): over the first 5% of t0
+// every pair collision of the same gas reverses the normal relative velocity with e = 0.9 and
+// loses (1/2) m_r (1 - e^2) vn^2 (m_r = m/2) and nothing else, and the kinetic energy of the
+// states falls by exactly the sum of these losses.
+TEST(EngineHaff, EveryCollisionLosesTheNormalEnergyOfConstantRestitution) {
+  const double e = 0.9, phi = 0.05;
+  const std::int64_t n = 3000;
+  const auto geo = bulk_box(n, phi);
+  const auto s0 = sim::random_initial_state(geo, n, 99, std::sqrt(3.0), 0.0);
+  const double omega = enskog_collision_frequency(n / volume(geo), temperature(s0), phi);
+  auto make = [&] {
+    sim::Engine eng(geo, all(smooth_elastic()), physics::Drive(0.0, 0.0), s0);
+    eng.advance_to(30.0 / omega);
+    eng.synchronize();
+    eng.set_materials(all(constant_e(e)));
+    return eng;
+  };
+  const double t0 = 6.0 / ((1.0 - e * e) * omega);
+  const auto a = audit_collisions(make, 30.0 / omega + 0.05 * t0, 0.0, 0.0);
+  std::printf("[haff audit] pairs %zu  normal loss %.6e  tangential %.1e  dE %.6e  worst %.2e\n",
+              a.pairs, a.loss_normal, a.loss_tangential, a.E_end - a.E_start, a.worst);
+  EXPECT_GE(a.pairs, 1000u);
+  EXPECT_EQ(a.loss_tangential, 0.0);
+  EXPECT_NEAR(a.E_end - a.E_start, -a.loss_normal, 1e-9 * a.E_start);
 }
