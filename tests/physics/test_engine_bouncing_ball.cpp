@@ -9,7 +9,9 @@
 //   a fine forward scan for the first sign change followed by bisection to machine precision.
 //   At impact, with u = v - g tau the ball's and V = A w cos(w (t0 + tau)) the wall's velocity,
 //   the post-impact velocity is  v' = V - e (u - V)  (normal restitution in the wall's frame,
-//   e from the constant law or Eq. (7) of the paper with vn = |u - V|).
+//   e from the constant law or Eq. (7) of the paper with vn = |u - V|). The wall does work
+//   J V (J = v' - u) and the wall's frame loses (1 - e^2) (u - V)^2 / 2: the engine's
+//   injected / dissipated books and the energy of its states must follow these sums.
 //   Period-1 orbit (one impact per drive period T = 1/f, flight time T): v' = g T / 2 and the
 //   impact phase phi* solves  Gamma cos(phi*) = pi (1 - e) / (1 + e).
 //   Static plate (A = 0), velocity-dependent e: impact speeds follow v_{n+1} = e(v_n) v_n and
@@ -35,6 +37,8 @@ struct Impact {
   EventKind kind;  // Plate or Lid
   double t;        // impact time
   double v;        // ball velocity just after the impact
+  double work;     // the wall's work J V, J = v - u the impulse (m = 1), V the wall's velocity
+  double loss;     // (1 - e^2) (u - V)^2 / 2: the kinetic energy lost in the wall's frame
 };
 
 // Eq. (7), written independently of physics/walton.cpp.
@@ -82,7 +86,8 @@ std::vector<Impact> reference_map(double A, double f, std::optional<double> lid,
     z += v * tau - 0.5 * tau * tau;
     t += tau;
     v = V - e * (u - V);
-    out.push_back({plate ? EventKind::Plate : EventKind::Lid, t, v});
+    out.push_back({plate ? EventKind::Plate : EventKind::Lid, t, v, (v - u) * V,
+                   0.5 * (1.0 - e * e) * (u - V) * (u - V)});
   }
   return out;
 }
@@ -111,6 +116,7 @@ Comparison compare_with_engine(double A, double f, std::optional<double> lid, co
   std::vector<sim::Engine::Executed> log;
   eng.record_events(&log);
   const double E0 = eng.energies().total();
+  double work = 0.0, loss = 0.0;
   Comparison c;
   for (std::size_t k = 0; k + 1 < ref.size(); ++k) {
     eng.advance_to(0.5 * (ref[k].t + ref[k + 1].t));
@@ -128,8 +134,13 @@ Comparison compare_with_engine(double A, double f, std::optional<double> lid, co
     EXPECT_EQ(s.v[0].x, 0.0);
     EXPECT_EQ(s.v[0].y, 0.0);
     EXPECT_EQ(norm(s.w[0]), 0.0);
+    // The engine's books against the map's work and losses, and the energy of its states.
+    work += ref[k].work;
+    loss += ref[k].loss;
     const auto& cnt = eng.counters();
-    EXPECT_NEAR(eng.energies().total() - E0, cnt.injected - cnt.dissipated, 1e-10);
+    EXPECT_NEAR(cnt.injected, work, 1e-9 * std::max(1.0, work)) << "impact " << k;
+    EXPECT_NEAR(cnt.dissipated, loss, 1e-9 * std::max(1.0, loss)) << "impact " << k;
+    EXPECT_NEAR(eng.energies().total() - E0, work - loss, 1e-9 * std::max(1.0, work)) << "impact " << k;
   }
   EXPECT_TRUE(eng.find_overlaps(1e-9).empty());
   EXPECT_LT(eng.worst_collision_overlap().depth, 1e-9);
@@ -256,14 +267,9 @@ TEST(EngineBouncingBall, StaticLidAndPlateVelocityDependent) {
 // plate, A = 0. From then on the plate is at z = 0: the ball must land at
 // t = sqrt(2 (z0 - 1/2)) = sqrt(0.56) with speed sqrt(0.56), and bounce with e sqrt(0.56).
 //
-// ENGINE BUG (documented, fails on purpose until fixed): engine.hpp documents set_drive as
-// "New drive amplitude and frequency from now on, phase continuous; synchronizes", but
-// src/sim/engine.cpp, Engine::set_drive only calls drive_.retune(now_, A, f): it does not call
-// synchronize(), so every pending plate/lid event keeps the time predicted for the OLD drive.
-// Here the ball then hits a phantom plate at the old plate's position (z_p = 0.2 sin(pi t) > 0
-// at t < 1) too early, instead of the still plate at t = sqrt(0.56). (Simulation::apply_stage
-// happens to call synchronize() right after set_drive, so staged runs are not affected; any
-// other caller is.)
+// set_drive synchronizes (engine.hpp): every pending plate/lid event is predicted again for the
+// new motion, so the ball meets the still plate at t = sqrt(0.56), not a phantom plate at the
+// old plate's position (z_p = 0.2 sin(pi t) > 0 at t < 1), which it would hit too early.
 TEST(EngineBouncingBall, SetDriveTakesEffectForPendingPlateEvents) {
   sim::Geometry geo = layer_box(4.0, 4.0);
   const Material m = constant_e(0.8);

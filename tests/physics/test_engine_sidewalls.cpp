@@ -16,13 +16,16 @@
 //      in a sliding collision (beta < beta0) the impulse satisfies Coulomb: |J_t| = mu |J_n|.
 //    For a non-spinning grain hitting the x = 0 wall while the wall moves up, friction pushes the
 //    grain up and spins it about +y: dw_y = (2 / (K sigma)) J_z > 0.
-//  * Energy balance with moving walls: E(t) - E(0) = injected - dissipated.
+//  * Energy balance with moving walls, from the states (collision_audit.hpp): every plate, lid,
+//    sidewall and pair collision follows Eqs. (4)-(8) with its own material, and E(t) - E(0) is
+//    the walls' work sum J . u (u = A w cos(w t), computed in the test) less Walton's losses.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
+#include "collision_audit.hpp"
 #include "physics_helpers.hpp"
 
 using namespace osc;
@@ -60,9 +63,8 @@ TEST(EngineSidewalls, GrainsNeverLeaveAWalledDrivenBox) {
     sim::Materials mats = all(paper_material());
     const auto s0 = sim::random_initial_state(geo, n, 31, 1.0, drive.amplitude());
     sim::Engine eng(geo, mats, drive, s0);
-    const double E0 = eng.energies().total();
     const double period = 1.0 / drive.frequency();
-    double worst_out = -1.0, worst_balance = 0.0;
+    double worst_out = -1.0;
     for (int k = 1; k <= 30 * 8; ++k) {
       eng.advance_to(k * period / 8);
       if (k % 4 == 0) eng.synchronize();
@@ -74,24 +76,55 @@ TEST(EngineSidewalls, GrainsNeverLeaveAWalledDrivenBox) {
       }
       ASSERT_LE(worst_out, 1e-9) << "a grain left the box at t = " << eng.time();
       ASSERT_TRUE(eng.find_overlaps(1e-9).empty()) << "t = " << eng.time();
-      const auto& c = eng.counters();
-      worst_balance = std::max(worst_balance, std::abs(eng.energies().total() - E0 -
-                                                       (c.injected - c.dissipated)) /
-                                                  std::max(1.0, c.injected));
     }
     const auto& c = eng.counters();
     std::printf("[contained lid=%g] sidewall hits %llu  plate %llu  lid %llu  deepest excursion "
-                "%.3e  max |balance|/injected %.3e\n",
+                "%.3e\n",
                 lid, static_cast<unsigned long long>(c.sidewall),
                 static_cast<unsigned long long>(c.plate), static_cast<unsigned long long>(c.lid),
-                worst_out, worst_balance);
+                worst_out);
     EXPECT_GT(c.sidewall, 1000u);
     if (lid > 0) {
       EXPECT_GT(c.lid, 10u);
     }
-    EXPECT_LT(worst_balance, 1e-9);
     EXPECT_LT(eng.worst_collision_overlap().depth, 1e-9);
   }
+}
+
+// A walled box with a lid, every collision audited from the states: sidewalls with their own
+// material (constant e = 0.6, beta0 = 0, mu = 0.4) move with the plate and do work through
+// friction; plate and lid (e0 = 0.8, beta0 = 0.2, mu = 0.3, Eq. 7); grains the paper's.
+TEST(EngineSidewalls, WalledBoxWithLidEnergyBalanceFromStates) {
+  const std::int64_t n = 60;
+  sim::Geometry geo = layer_box(6.0, 6.0);
+  geo.walls_x = geo.walls_y = true;
+  geo.lid = 4.0;
+  const physics::Drive drive(3.0 / (kPi * kPi), 0.5);  // Gamma = 3
+  Material plate = paper_material(), walls = constant_e(0.6, 0.4, 0.0);
+  plate.e0 = 0.8, plate.beta0 = 0.2, plate.mu = 0.3;
+  const sim::Materials mats{paper_material(), plate, walls};
+  const auto s0 = sim::random_initial_state(geo, n, 31, 1.0, drive.amplitude());
+  const double A = drive.amplitude(), f = drive.frequency();
+  // The lattice start puts grains at the walls, colliding at t = 0 all at once: audit from t = 1.
+  auto make = [&] {
+    sim::Engine eng(geo, mats, drive, s0);
+    eng.advance_to(1.0);
+    return eng;
+  };
+  const auto a = audit_collisions(make, 1.0 + 20.0 / f, A, f);
+  const auto& c = a.counters;
+  const double dE = a.E_end - a.E_start, predicted = a.work - a.loss_normal - a.loss_tangential;
+  std::printf("[audit walls+lid] pairs %zu  plate %llu  lid %llu  sidewall %llu  work %.5e "
+              "(books %.5e)  losses %.5e (books %.5e)  dE %.6e  predicted %.6e  worst %.2e\n",
+              a.pairs, static_cast<unsigned long long>(c.plate), static_cast<unsigned long long>(c.lid),
+              static_cast<unsigned long long>(c.sidewall), a.work, c.injected,
+              a.loss_normal + a.loss_tangential, c.dissipated, dE, predicted, a.worst);
+  EXPECT_GE(c.sidewall, 200u);
+  EXPECT_GE(c.lid, 10u);
+  EXPECT_GE(c.plate, 200u);
+  EXPECT_NEAR(dE, predicted, 1e-9 * a.work);
+  EXPECT_NEAR(c.injected, a.work, 1e-9 * a.work);
+  EXPECT_NEAR(c.dissipated, a.loss_normal + a.loss_tangential, 1e-9 * a.work);
 }
 
 TEST(EngineSidewalls, ElasticSmoothWallsReflectSpecularly) {
@@ -211,12 +244,20 @@ void check_moving_wall(const WallCase& wc) {
     EXPECT_EQ(beta, wall.beta0) << wc.name;
     EXPECT_LT(norm(Jt), wall.mu * std::abs(Jn)) << wc.name;
   }
-  // Energy books in the lab frame: the moving wall did work J . V.
+  // Energy books in the lab frame: the moving wall did work J . V, V = A w cos(w t) computed
+  // here (not by the engine's Drive).
+  const double w = 2.0 * kPi * drive.frequency();
+  const Vec3 V_test{0, 0, drive.amplitude() * w * std::cos(w * t_hit)};
+  EXPECT_NEAR(V.z, V_test.z, 1e-12) << wc.name;
   const auto& c = eng.counters();
-  EXPECT_NEAR(c.injected, dot(J, V), 1e-12) << wc.name;
+  EXPECT_NEAR(c.injected, dot(J, V_test), 1e-12) << wc.name;
+  // ... and lost Walton's energy in the wall's frame (m_r = m): normal and tangential parts.
+  const double loss = 0.5 * (1.0 - e * e) * vn * vn +
+                      0.5 * K / (1.0 + K) * (1.0 - beta * beta) * norm2(vs);
+  EXPECT_NEAR(c.dissipated, loss, 1e-12) << wc.name;
   const double dE = 0.5 * (norm2(v_after) - norm2(v_before)) +
                     0.5 * I * (norm2(w_after) - norm2(w_before));
-  EXPECT_NEAR(dE, c.injected - c.dissipated, 1e-12) << wc.name;
+  EXPECT_NEAR(dE, dot(J, V_test) - loss, 1e-12) << wc.name;
 }
 
 }  // namespace
@@ -282,13 +323,7 @@ TEST(EngineSidewalls, WalledBulkBoxConservesEnergy) {
   EXPECT_EQ(eng.counters().injected, 0.0);
 }
 
-// ENGINE BUG (documented, fails on purpose until fixed): the TC model of a sidewall collision
-// reads the plate's tc instead of the sidewalls' own. src/sim/engine.cpp, Engine::tc_elastic:
-//   const double tc = j >= 0 ? materials_.grains.tc : materials_.plate.tc;
-// is called as tc_elastic(i, -1) from collide_wall for plate, lid AND sidewall collisions, while
-// collide_wall takes e0, beta0, mu from materials_.sidewalls for a sidewall. So
-// Materials::sidewalls.tc (accepted by the run file as [sidewalls] tc) is silently ignored, and
-// [plate] tc makes sidewall collisions elastic.
+// The TC model of a sidewall collision reads the sidewalls' own tc, not the plate's.
 // Reference (config.hpp, Material::tc): "a collision of a grain that already collided less than
 // tc ago is elastic and smooth", per contact material. A grain shuttling between the walls of a
 // 4-sigma channel (g = 0) at vx = 1 with sidewall e = 0.5 hits x = 3.5 at t = 1.5 (first
