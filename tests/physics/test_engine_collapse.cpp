@@ -8,10 +8,12 @@
 //    speeds obey v_{n+1} ~ v_n - (1 - e0) v_n^{7/4}, so v_n ~ n^{-4/3}; the flight times 2 v_n / g
 //    are summable, i.e. infinitely many bounces before a finite time (the plate never
 //    accelerates downwards faster than g, so the ball can never lift off again).
-//  * The engine (engine.hpp) must then either keep going (simulated time advances to the
-//    requested end) or stop with osc::sim::SimulationError whose message contains "pile up".
-//    Anything else (another exception, a grain sinking into the plate, or no progress within
-//    a generous wall-time limit) fails.
+//  * The engine (engine.hpp) keeps going where grains come to rest on the plate (every plate
+//    contact ends at >= kRestSpeed = 1e-3 sqrt(g sigma), README, Robustness), and stops with
+//    osc::sim::SimulationError naming an inelastic collapse where grains collide with each
+//    other infinitely often at a constant restitution. Each scenario states which of the two
+//    must happen and checks it; anything else (the other outcome, another exception, a grain
+//    sinking into the plate, or no progress within a generous wall-time limit) fails.
 // Each scenario runs in a forked child bounded in simulated time and in wall time (45 s; the
 // passing scenarios need well under 10 s), so a hang -- or a crawl of millions of events per
 // time unit that would take many minutes to reach the end -- fails the test instead of
@@ -32,7 +34,7 @@ namespace {
 
 enum Verdict : int {
   kReachedEnd = 0,       // time advanced to the end, no overlaps
-  kPileUp = 1,           // SimulationError mentioning "pile up"
+  kPileUp = 1,           // SimulationError: "pile up", cause inelastic collapse
   kOtherSimError = 2,    // SimulationError without "pile up"
   kOtherException = 3,   // any other exception
   kOverlap = 4,          // continued, but grains overlap (sank into the plate or each other)
@@ -42,8 +44,8 @@ enum Verdict : int {
 const char* verdict_name(int v) {
   switch (v) {
     case kReachedEnd: return "reached the end time";
-    case kPileUp: return "SimulationError (pile up)";
-    case kOtherSimError: return "SimulationError without 'pile up'";
+    case kPileUp: return "SimulationError (pile up, inelastic collapse)";
+    case kOtherSimError: return "another SimulationError";
     case kOtherException: return "another exception";
     case kOverlap: return "overlaps";
     case kWrongPhysics: return "wrong physics (see the reference in the test)";
@@ -85,7 +87,9 @@ int drive_to_end(sim::Engine& eng, double t_end, int steps, const char* name) {
   } catch (const sim::SimulationError& e) {
     std::fprintf(stderr, "[%s] SimulationError at t = %.9g after %llu events: %s\n", name,
                  eng.time(), static_cast<unsigned long long>(eng.counters().events()), e.what());
-    return std::strstr(e.what(), "pile up") ? kPileUp : kOtherSimError;
+    return std::strstr(e.what(), "pile up") && std::strstr(e.what(), "Inelastic collapse")
+               ? kPileUp
+               : kOtherSimError;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "[%s] %s at t = %.9g after %llu events: %s\n", name,
                  typeid(e).name(), eng.time(),
@@ -94,7 +98,8 @@ int drive_to_end(sim::Engine& eng, double t_end, int steps, const char* name) {
   }
 }
 
-void expect_no_hang(const char* name, const std::function<int()>& scenario, double wall_limit) {
+void expect_outcome(const char* name, Verdict expected, const std::function<int()>& scenario,
+                    double wall_limit) {
   const auto t0 = std::chrono::steady_clock::now();
   const int v = run_with_timeout(
       [&] {
@@ -106,15 +111,18 @@ void expect_no_hang(const char* name, const std::function<int()>& scenario, doub
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("[%s] verdict: %s (%.1f s wall)\n", name, verdict_name(v), wall);
-  EXPECT_TRUE(v == kReachedEnd || v == kPileUp) << name << ": " << verdict_name(v);
+  EXPECT_EQ(v, expected) << name << ": " << verdict_name(v) << ", expected "
+                         << verdict_name(expected);
 }
 
 }  // namespace
 
 // A ball dropped on a plate oscillating at Gamma = 0.5 (< 1), velocity-dependent e (Eq. 7,
-// e0 = 0.7, mu = 0): it chatters down onto the plate.
+// e0 = 0.7, mu = 0): it chatters down onto the plate and rests on it (the plate's acceleration
+// never exceeds g): at the end (phase 0, plate acceleration 0) its bottom is at most
+// kRestSpeed^2 / (2 g) = 5e-7 above the plate (checked: below 1e-6).
 TEST(EngineCollapse, BallComingToRestOnAPlateBelowGammaOne) {
-  expect_no_hang("ball Gamma=0.5", [] {
+  expect_outcome("ball Gamma=0.5", kReachedEnd, [] {
     sim::Geometry geo = layer_box(4.0, 4.0);
     Material m = paper_material();
     m.mu = 0.0;
@@ -125,7 +133,12 @@ TEST(EngineCollapse, BallComingToRestOnAPlateBelowGammaOne) {
     s.v = {{0.0, 0.0, 0.0}};
     s.w = {{0.0, 0.0, 0.0}};
     sim::Engine eng(geo, all(m), drive, s);
-    return drive_to_end(eng, 20.0 / f, 20, "ball Gamma=0.5");
+    const int r = drive_to_end(eng, 20.0 / f, 20, "ball Gamma=0.5");
+    const Snapshot end = eng.snapshot();
+    const double height = end.r[0].z - 0.5 - end.plate_z;
+    std::fprintf(stderr, "[ball Gamma=0.5] height above the plate at the end %.3e\n", height);
+    if (r == kReachedEnd && height > 1e-6) return int(kWrongPhysics);
+    return r;
   }, 45.0);
 }
 
@@ -133,7 +146,7 @@ TEST(EngineCollapse, BallComingToRestOnAPlateBelowGammaOne) {
 // Dropped from a height h = 1 (centre at 1.5), the first impact is at t1 = sqrt(2h/g) with speed
 // v1 = sqrt(2gh); the n-th flight lasts 2 e^n v1 / g, so the bounces accumulate at
 //   t* = t1 + (2 v1 / g) e / (1 - e) = sqrt(2h/g) (1 + 2e/(1 - e)) = 8.01388 for e = 0.7.
-// The engine must stop there with "pile up" or continue with the ball resting. It rests: every
+// The engine must continue with the ball resting. It rests: every
 // plate contact ends at the least separation speed v_r = 1e-3 (kRestSpeed, engine.cpp) or
 // faster, which cuts the series once e v_n < v_r; the flights left out sum to less than
 // 2 v_r / (e g (1 - e)) ~ 0.01. So the ball still bounces higher than the floor's bounces at
@@ -141,7 +154,7 @@ TEST(EngineCollapse, BallComingToRestOnAPlateBelowGammaOne) {
 // v^2 / 2 ~ 1e-4), and from t* + 0.1 on it rests: energy above rest v_r^2 / 2 = 5e-7, height
 // above the plate at most v_r^2 / (2 g) = 5e-7.
 TEST(EngineCollapse, BallOnAStaticPlateWithConstantRestitution) {
-  expect_no_hang("ball static e=0.7", [] {
+  expect_outcome("ball static e=0.7", kReachedEnd, [] {
     sim::Geometry geo = layer_box(4.0, 4.0);
     Snapshot s;
     s.r = {{2.0, 2.0, 1.5}};
@@ -165,15 +178,15 @@ TEST(EngineCollapse, BallOnAStaticPlateWithConstantRestitution) {
       const double z = eng.snapshot().r[0].z;
       if (z < 0.5 - 1e-12 || z > 0.5 + 0.5 * v_r * v_r + 1e-12) return int(kWrongPhysics);
     }
-    if (r == kPileUp && eng.time() < t_star - 1e-6) return int(kWrongPhysics);
     return r;
   }, 45.0);
 }
 
 // A layer of 200 grains with constant e = 0.1 (grains and plate), no TC, settling on a plate
-// oscillating at Gamma = 0.5.
+// oscillating at Gamma = 0.5: the grains collapse onto each other (McNamara & Young), the engine
+// stops with an inelastic-collapse pile-up within the first cycle.
 TEST(EngineCollapse, InelasticLayerSettlingOnThePlate) {
-  expect_no_hang("layer e=0.1", [] {
+  expect_outcome("layer e=0.1", kPileUp, [] {
     const std::int64_t n = 200;
     sim::Geometry geo = layer_box(6.0, 6.0);
     const auto drive = drive_from(0.5, 0.3, rest_depth(n, 6.0, 6.0));
@@ -183,9 +196,10 @@ TEST(EngineCollapse, InelasticLayerSettlingOnThePlate) {
   }, 45.0);
 }
 
-// A frictional layer (beta0 = 0.35, mu = 0.5) with constant e = 0.1 on a static plate.
+// A frictional layer (beta0 = 0.35, mu = 0.5) with constant e = 0.1 on a static plate:
+// friction does not prevent the collapse; the engine stops with an inelastic-collapse pile-up.
 TEST(EngineCollapse, FrictionalInelasticLayerOnAStaticPlate) {
-  expect_no_hang("rough layer e=0.1", [] {
+  expect_outcome("rough layer e=0.1", kPileUp, [] {
     const std::int64_t n = 200;
     sim::Geometry geo = layer_box(6.0, 6.0);
     const auto s0 = sim::random_initial_state(geo, n, 4, 0.5, 0.0);
@@ -194,9 +208,10 @@ TEST(EngineCollapse, FrictionalInelasticLayerOnAStaticPlate) {
   }, 45.0);
 }
 
-// A free cooling gas with constant e = 0.1 (g = 0, periodic box): inelastic collapse in the bulk.
+// A free cooling gas with constant e = 0.1 (g = 0, periodic box): inelastic collapse in the bulk
+// (no plate to rest on): the engine stops with an inelastic-collapse pile-up.
 TEST(EngineCollapse, InelasticCollapseInAFreeCoolingGas) {
-  expect_no_hang("bulk e=0.1", [] {
+  expect_outcome("bulk e=0.1", kPileUp, [] {
     const std::int64_t n = 500;
     const auto geo = bulk_box(n, 0.3);
     const auto s0 = sim::random_initial_state(geo, n, 8, 1.0, 0.0);
@@ -206,9 +221,10 @@ TEST(EngineCollapse, InelasticCollapseInAFreeCoolingGas) {
 }
 
 // A ball dropped on a static plate (Gamma = 0) with velocity-dependent e (Eq. 7): the bounce
-// speeds decay only algebraically (v_n ~ n^{-4/3}) but the bounce times still accumulate.
+// speeds decay only algebraically (v_n ~ n^{-4/3}) but the bounce times still accumulate; the
+// ball comes to rest and keeps bouncing at kRestSpeed (it must not stop with a pile-up).
 TEST(EngineCollapse, BallComingToRestOnAStaticPlateVelocityDependent) {
-  expect_no_hang("ball static Eq.7", [] {
+  expect_outcome("ball static Eq.7", kReachedEnd, [] {
     sim::Geometry geo = layer_box(4.0, 4.0);
     Material m = paper_material();
     m.mu = 0.0;
@@ -217,26 +233,25 @@ TEST(EngineCollapse, BallComingToRestOnAStaticPlateVelocityDependent) {
     s.v = {{0.0, 0.0, 0.0}};
     s.w = {{0.0, 0.0, 0.0}};
     sim::Engine eng(geo, all(m), physics::Drive(0.0, 0.0), s);
-    const double E0 = eng.energies().total();
     int r = drive_to_end(eng, 40.0, 40, "ball static Eq.7");
-    if (r == kPileUp) return r;  // coming to rest is an accumulation of bounces: a pile-up
-    // It did come to rest: the engine keeps it bouncing at its least separation speed from the
+    if (r != kReachedEnd) return r;
+    // It came to rest: the engine keeps it bouncing at its least separation speed from the
     // plate, v_r = 1e-3 (kRestSpeed, engine.cpp), g / (2 v_r) = 500 plate events per time unit;
-    // its energy above rest is v_r^2 / 2 = 5e-7, and the floor's work (a static plate does none
-    // otherwise) is booked as injected: E - E0 = injected - dissipated.
+    // its energy above rest (from its state) is v_r^2 / 2 = 5e-7.
     const double v_r = 1e-3, rest = 0.5 * geo.sigma * geo.gravity;
     const double above = eng.energies().total() - rest;
     const double t_before = eng.time();
     const auto ev_before = eng.counters().events();
     eng.advance_to(t_before + 1.0);
     const auto& c = eng.counters();
-    const double books = eng.energies().total() - E0 - (c.injected - c.dissipated);
     const double rate = static_cast<double>(c.events() - ev_before);
-    std::fprintf(stderr, "[ball static Eq.7] energy above rest %.3e (v_r^2/2 = %.3e), %.3g plate "
-                 "events per time unit at rest, books %.3e\n", above, 0.5 * v_r * v_r, rate, books);
-    if (r == 0 && std::abs(above - 0.5 * v_r * v_r) > 1e-9) r = kOverlap;  // gained energy / sank
-    if (r == 0 && std::abs(rate - 0.5 / v_r) > 2.0) r = kWrongPhysics;
-    if (r == 0 && std::abs(books) > 1e-9) r = kOtherException;
+    const double above_end = eng.energies().total() - rest;
+    std::fprintf(stderr, "[ball static Eq.7] energy above rest %.3e, %.3e a time unit later "
+                 "(v_r^2/2 = %.3e), %.3g plate events per time unit at rest\n",
+                 above, above_end, 0.5 * v_r * v_r, rate);
+    if (std::abs(above - 0.5 * v_r * v_r) > 1e-9) r = kWrongPhysics;  // gained energy / sank
+    if (std::abs(above_end - 0.5 * v_r * v_r) > 1e-9) r = kWrongPhysics;
+    if (std::abs(rate - 0.5 / v_r) > 2.0) r = kWrongPhysics;
     return r;
   }, 45.0);
 }
@@ -245,11 +260,11 @@ TEST(EngineCollapse, BallComingToRestOnAStaticPlateVelocityDependent) {
 // Gamma = 0.5: a layer coming to rest (about 3.6 layers; it has settled after ~1 cycle).
 // With every plate contact ending at >= 1e-3 sqrt(g sigma) (kRestSpeed, engine.cpp) the resting
 // stack keeps running at ~1e4 collisions per grain per time unit (with 1e-6 the plate's bounces
-// and then the stack's contacts piled up): 2 cycles take a few seconds. The box, 5 sigma square,
-// is a whole number of diameters, so the engine may also stop with a rigid-ring pile-up
-// (test_engine_resting.cpp), which passes too.
+// and then the stack's contacts piled up): 2 cycles take a few seconds, and must be reached.
+// (A box side of a whole number of diameters, 5 sigma here, can let rigid rings form in a
+// crystallised bed, test_engine_resting.cpp; these 2 cycles are too short for that.)
 TEST(EngineCollapse, PaperLayerSettlingBelowGammaOne) {
-  expect_no_hang("paper layer Gamma=0.5", [] {
+  expect_outcome("paper layer Gamma=0.5", kReachedEnd, [] {
     const std::int64_t n = 100;
     sim::Geometry geo = layer_box(5.0, 5.0);
     const auto drive = drive_from(0.5, 0.3, rest_depth(n, 5.0, 5.0));
