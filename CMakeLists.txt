@@ -112,18 +112,18 @@ foreach(kind unit physics)
 endforeach()
 
 # Python unit tests (tests/unit/test_*.py: python/paperlib's helpers, no binary; seconds). They
-# need Debian's python3 (numpy, h5py, matplotlib); exit status 77: those are missing (skipped).
+# need Debian's python3 (numpy, h5py, matplotlib); exit status 77: those are missing (skipped,
+# with the missing package printed; under CI=true a failure, tests/unit/paper_module.py). Always
+# registered: without the interpreter the test says so and is skipped the same way.
 set(PAPER_PYTHON /usr/bin/python3 CACHE FILEPATH "python3 with numpy, h5py and matplotlib")
 file(GLOB PY_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/test_*.py)
 foreach(t ${PY_UNIT_TESTS})
   get_filename_component(name ${t} NAME_WE)
-  if(EXISTS ${PAPER_PYTHON})
-    add_test(NAME unit_${name} COMMAND ${PAPER_PYTHON} ${t})
-    set_tests_properties(unit_${name} PROPERTIES LABELS unit TIMEOUT 120 SKIP_RETURN_CODE 77
-                         ENVIRONMENT "MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
-  else()
-    message(STATUS "${PAPER_PYTHON} not found: unit_${name} is not registered")
-  endif()
+  add_test(NAME unit_${name} COMMAND bash -c
+           "if [ -x \"$0\" ]; then exec \"$0\" \"$1\"; fi; echo \"SKIP: $0 not found (apt-get install python3)\"; [ \"$CI\" = true ] && exit 1; exit 77"
+           ${PAPER_PYTHON} ${t})
+  set_tests_properties(unit_${name} PROPERTIES LABELS unit TIMEOUT 120 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
 endforeach()
 
 # End-to-end tests run the real binary (tests/e2e/*.sh and *.py).
@@ -131,7 +131,8 @@ file(GLOB E2E_TESTS CONFIGURE_DEPENDS tests/e2e/test_*.sh)
 foreach(t ${E2E_TESTS})
   get_filename_component(name ${t} NAME_WE)
   add_test(NAME e2e_${name} COMMAND bash ${t} $<TARGET_FILE:oscillon> ${CMAKE_SOURCE_DIR})
-  # Exit status 77: the test cannot run here (e.g. no mpirun) and is reported as skipped.
+  # Exit status 77: the test cannot run here (e.g. no mpirun) and is reported as skipped; it
+  # says which dependency is missing, and under CI=true fails instead (tests/e2e/lib.sh).
   set_tests_properties(e2e_${name} PROPERTIES LABELS e2e TIMEOUT 900 SKIP_RETURN_CODE 77)
 endforeach()
 # The sweep tests run two simulations at once: under ctest -j 2 they take both slots.

@@ -3,7 +3,8 @@
 #   bash tests/e2e/test_cli.sh <oscillon binary> <source dir>
 # Checks: bad key / bad value / missing file are refused naming the problem; a run stopped by
 # SIGTERM and resumed equals the uninterrupted run bit for bit (checkpoint files identical);
-# a run killed with SIGKILL resumes from its last checkpoint, its outputs still open, and it
+# a run killed with SIGKILL while running (rc 137, status "running" at a cycle before the end)
+# resumes from its last checkpoint (the log names the cycle), its outputs still open, and it
 # also ends bit-identical; GSD opens with python3-gsd and HDF5 with h5py; a staged run changes
 # its parameters exactly at the stage boundary.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
@@ -52,6 +53,10 @@ expect_refusal "impossible initial state is refused" "do not fit" "$OSC" run "$w
 "$OSC" run "$work/base.toml" -o "$work/ref" -q; rc=$?
 [ $rc -eq 0 ] && pass "reference run finished" || fail "reference run rc=$rc"
 
+json_field() {  # file key: a field of a JSON object (status.json), empty if unreadable
+  $PY -c 'import json, sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])' "$1" "$2" 2>/dev/null
+}
+
 wait_for_checkpoint() {  # dir: until the run has written its first checkpoint
   for _ in $(seq 1 200); do [ -e "$1/checkpoint.bin" ] && return 0; sleep 0.05; done
 }
@@ -59,15 +64,33 @@ wait_for_checkpoint() {  # dir: until the run has written its first checkpoint
 # --- SIGTERM, then resume ----------------------------------------------------------------------
 "$OSC" run "$work/base.toml" -o "$work/term" -q & pid=$!
 wait_for_checkpoint "$work/term"; sleep 0.5; kill -TERM $pid; wait $pid; rc=$?
-grep -q '"stopped"' "$work/term/status.json" && [ $rc -eq 3 ] && pass "SIGTERM stops cleanly with a checkpoint (rc=3)" \
+stopped_at=$(json_field "$work/term/status.json" cycle)
+grep -q '"stopped"' "$work/term/status.json" && [ $rc -eq 3 ] && [ -n "$stopped_at" ] && [ "$stopped_at" -lt 126 ] \
+  && pass "SIGTERM stops cleanly with a checkpoint at cycle $stopped_at of 126 (rc=3)" \
   || fail "SIGTERM: rc=$rc status=$(cat "$work/term/status.json" 2>/dev/null)"
 "$OSC" resume "$work/term" -q; rc=$?
+grep -q "resuming .* at cycle ${stopped_at:-x} of 126$" "$work/term/log.txt" && [ "$(json_field "$work/term/status.json" cycle)" = 126 ] \
+  && pass "resume after SIGTERM resumed at cycle $stopped_at and ran to cycle 126" \
+  || fail "resume after SIGTERM: log '$(grep resuming "$work/term/log.txt")', status $(cat "$work/term/status.json")"
 [ $rc -eq 0 ] && cmp -s "$work/ref/checkpoint.bin" "$work/term/checkpoint.bin" \
   && pass "SIGTERM + resume equals the uninterrupted run bit for bit" || fail "SIGTERM + resume differs (rc=$rc)"
 
 # --- SIGKILL at a random moment, then resume ------------------------------------------------
+# Proof that a running process was killed: it dies of the signal (rc 137; a run that had already
+# ended would report its own exit status) with status.json still "running" at a cycle before the
+# end (126 cycles); proof that resume resumed: its log line names that cycle, and the run ends at
+# cycle 126.
 "$OSC" run "$work/base.toml" -o "$work/kill" -q & pid=$!
-wait_for_checkpoint "$work/kill"; sleep "0.$((RANDOM % 9))"; kill -KILL $pid; wait $pid 2>/dev/null
+wait_for_checkpoint "$work/kill"; sleep "0.$((RANDOM % 9))"
+status_before=$(cat "$work/kill/status.json" 2>/dev/null)
+kill -KILL $pid; wait $pid 2>/dev/null; rc=$?
+killed_at=$(json_field "$work/kill/status.json" cycle)
+if [ $rc -eq 137 ] && grep -q '"running"' <<<"$status_before" && [ "$(json_field "$work/kill/status.json" state)" = running ] \
+   && [ -n "$killed_at" ] && [ "$killed_at" -lt 126 ]; then
+  pass "SIGKILL killed a running run (rc=137, running at cycle $killed_at of 126)"
+else
+  fail "SIGKILL did not kill a running run: rc=$rc, status before $status_before, after $(cat "$work/kill/status.json")"
+fi
 if [ -e "$work/kill/checkpoint.bin" ]; then
   $PY - "$work/kill" <<'PYEOF' && pass "outputs of a killed run still open" || fail "outputs of a killed run do not open"
 import sys, h5py, gsd.hoomd
@@ -78,6 +101,11 @@ t = gsd.hoomd.open(d + "/trajectory.gsd", "rb")
 assert len(t) >= 1 and t[len(t) - 1].particles.N == 400
 PYEOF
   "$OSC" resume "$work/kill" -q; rc=$?
+  resumed_at=$(sed -n 's/.*resuming .* at cycle \([0-9]*\) of 126$/\1/p' "$work/kill/log.txt" | tail -1)
+  [ -n "$resumed_at" ] && [ "$resumed_at" -le "${killed_at:-0}" ] && [ "$resumed_at" -lt 126 ] \
+    && [ "$(json_field "$work/kill/status.json" cycle)" = 126 ] && [ "$(json_field "$work/kill/status.json" state)" = finished ] \
+    && pass "resume after SIGKILL resumed at cycle $resumed_at (last checkpoint) and ran to cycle 126" \
+    || fail "resume after SIGKILL: log says '$(grep resuming "$work/kill/log.txt")', status $(cat "$work/kill/status.json")"
   [ $rc -eq 0 ] && cmp -s "$work/ref/checkpoint.bin" "$work/kill/checkpoint.bin" \
     && pass "SIGKILL + resume equals the uninterrupted run bit for bit" || fail "SIGKILL + resume differs (rc=$rc)"
 else

@@ -8,7 +8,7 @@
 # must equal those of the same run made without a stop.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 e2e_init test_paper_resume_elsewhere "$@"
-"$PY" -c "import numpy, h5py" 2>/dev/null || { echo "skipped: Debian's numpy/h5py missing"; exit 77; }
+"$PY" -c "import numpy, h5py" 2>/dev/null || skip_test "$PY cannot import numpy, h5py (apt-get install python3-numpy python3-h5py)"
 
 printf '[system]\nN = 800\nLx = 20\nLy = 10\n[output]\ncheckpoint_every = 5\ngsd_every = 5\n[[stage]]\ncycles = 60\n' \
   > "$work/base.toml"

@@ -121,6 +121,8 @@ PYEOF
 if $PY -c 'import matplotlib' 2>/dev/null; then
   [ -s "$work/ref/phase-diagram.png" ] && [ -s "$work/ref/wavelength.png" ] \
     && pass "phase-diagram.png and wavelength.png written" || fail "pictures missing: $(cat "$work/ref/logs/plot.log" 2>/dev/null)"
+else
+  skip "the sweep's pictures: $PY cannot import matplotlib (apt-get install python3-matplotlib)"
 fi
 
 # Again: nothing is redone.
@@ -141,6 +143,7 @@ for _ in $(seq 1 600); do [ -e "$work/kill/points/0001/checkpoint.bin" ] && brea
 kill -TERM $pid; wait $pid; rc=$?
 state() { $PY -c 'import json,sys; print(json.load(open(sys.argv[1]))["state"])' "$work/kill/points/$1/status.json" 2>/dev/null || echo absent; }
 s0=$(state 0000); s1=$(state 0001); s2=$(state 0002)
+stopped_at=$($PY -c 'import json,sys; print(json.load(open(sys.argv[1]))["cycle"])' "$work/kill/points/0001/status.json" 2>/dev/null)
 if [ $rc -eq 3 ] && [ "$s0" = finished ] && [ "$s1" = stopped ] && [ "$s2" = absent ]; then
   pass "SIGTERM half way: exit status 3, point 0000 finished, 0001 stopped with a checkpoint, 0002 not started"
 else
@@ -155,8 +158,11 @@ grep -q "1 finished earlier, 1 to resume, 2 to run" "$work/kill2.out" && [ "$bef
   && ! grep -q "start  0000" "$work/kill2.out" \
   && pass "the finished point was not redone (its log, checkpoint, results and status unchanged)" \
   || fail "finished point touched: $before vs $after; $(cat "$work/kill2.out")"
-grep -q "start  0001.*resume" "$work/kill2.out" && grep -q "resuming" "$work/kill/points/0001/log.txt" \
-  && pass "the interrupted point was resumed" || fail "0001 not resumed: $(cat "$work/kill2.out")"
+# It really resumed: from the cycle at which it stopped (its log line), not from the start.
+grep -q "start  0001.*resume" "$work/kill2.out" && [ -n "$stopped_at" ] && [ "$stopped_at" -gt 0 ] \
+  && grep -q "resuming .* at cycle $stopped_at of " "$work/kill/points/0001/log.txt" \
+  && pass "the interrupted point was resumed at cycle $stopped_at, where it stopped" \
+  || fail "0001 not resumed at cycle ${stopped_at:-?}: $(cat "$work/kill2.out"; grep resuming "$work/kill/points/0001/log.txt")"
 same=1
 for p in 0000 0001 0002 0003; do cmp -s "$work/ref/points/$p/checkpoint.bin" "$work/kill/points/$p/checkpoint.bin" || same=0; done
 $PY - "$work/ref/summary.csv" "$work/kill/summary.csv" <<'PYEOF' || same=0
@@ -169,11 +175,20 @@ PYEOF
 
 # --- the sweep killed outright (SIGKILL) and started again at once ------------------------------------
 # Its running point gets SIGTERM (PR_SET_PDEATHSIG) and stops at its next cycle boundary; the new
-# sweep waits while that point's process still holds its lock, then resumes it.
+# sweep waits while that point's process still holds its lock, then resumes it. Proof that a
+# running sweep was killed: it dies of the signal (rc 137) while point 0000 is "running"; proof
+# that the restart resumed that point: the new sweep says so and the point's log names the cycle.
 "$OSC" sweep "$work/sweep.toml" -o "$work/sigkill" -j 1 --no-plots > /dev/null 2>&1 & pid=$!
 for _ in $(seq 1 600); do [ -e "$work/sigkill/points/0000/checkpoint.bin" ] && break; sleep 0.05; done
-kill -KILL $pid; wait $pid 2>/dev/null
+point_state=$(cat "$work/sigkill/points/0000/status.json" 2>/dev/null)
+kill -KILL $pid; wait $pid 2>/dev/null; rc=$?
+[ $rc -eq 137 ] && grep -q '"running"' <<<"$point_state" \
+  && pass "SIGKILL killed a running sweep (rc=137, point 0000 running)" \
+  || fail "SIGKILL did not kill a running sweep: rc=$rc, point 0000: $point_state"
 "$OSC" sweep "$work/sweep.toml" -o "$work/sigkill" -j 2 --no-plots > "$work/sigkill.out" 2>&1; rc=$?
+grep -q "start  0000.*resume" "$work/sigkill.out" && grep -q "resuming .* at cycle [1-9][0-9]* of " "$work/sigkill/points/0000/log.txt" \
+  && pass "the restarted sweep resumed point 0000 ($(grep -o 'at cycle [0-9]* of [0-9]*' "$work/sigkill/points/0000/log.txt" | tail -1))" \
+  || fail "point 0000 not resumed after SIGKILL: $(cat "$work/sigkill.out"; cat "$work/sigkill/points/0000/log.txt")"
 same=1
 for p in 0000 0001 0002 0003; do cmp -s "$work/ref/points/$p/checkpoint.bin" "$work/sigkill/points/$p/checkpoint.bin" || same=0; done
 [ $rc -eq 0 ] && [ $same -eq 1 ] && [ "$(grep -c "done   " "$work/sigkill.out")" -eq 4 ] \
@@ -190,6 +205,8 @@ if command -v flock > /dev/null; then
   [ $rc -eq 0 ] && grep -q "wait   0001: another process is running it" "$work/locked.out" \
     && [ "$(grep -c "start  0001" "$work/locked.out")" -eq 1 ] && cmp -s "$work/ref/points/0001/checkpoint.bin" "$work/locked/points/0001/checkpoint.bin" \
     && pass "a point locked by another process is waited for, then run once" || fail "locked point: rc=$rc $(cat "$work/locked.out")"
+else
+  skip "a point locked by another process: flock not found (util-linux)"
 fi
 
 # --- Slurm job array ----------------------------------------------------------------------------------

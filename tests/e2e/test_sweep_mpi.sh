@@ -3,13 +3,14 @@
 # gives the same results as the same sweep run locally (summary.csv without wall_s, and every
 # point's checkpoint.bin bit for bit), both ranks run points, and a second mpirun redoes nothing.
 #   bash tests/e2e/test_sweep_mpi.sh <oscillon binary> <source dir>
-# Exits 77 (ctest: skipped) when mpirun is not installed or the binary was built without MPI.
+# Exits 77 (ctest: skipped; under CI=true a failure) when mpirun is not installed or the binary
+# was built without MPI.
 # As root OpenMPI's mpirun needs --allow-run-as-root; --oversubscribe lets 2 ranks run on a
 # machine with fewer cores. Both are given here, by the test, not asked of the user.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 e2e_init test_sweep_mpi "$@"
-if ! command -v mpirun > /dev/null 2>&1; then echo "SKIP: mpirun not found (apt-get install openmpi-bin)"; exit 77; fi
-if "$OSC" --version | grep -q "no MPI"; then echo "SKIP: $OSC was built without MPI (install libopenmpi-dev, rebuild)"; exit 77; fi
+command -v mpirun > /dev/null 2>&1 || skip_test "mpirun not found (apt-get install openmpi-bin)"
+if "$OSC" --version | grep -q "no MPI"; then skip_test "$OSC was built without MPI (install libopenmpi-dev, rebuild)"; fi
 MPIRUN=(mpirun --oversubscribe)
 [ "$(id -u)" -eq 0 ] && MPIRUN+=(--allow-run-as-root)
 

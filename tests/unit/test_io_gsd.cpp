@@ -280,7 +280,7 @@ TEST_F(GsdTest, ThreeFramesMatchSpecAndGsdHoomd) {
   EXPECT_EQ(g.data<std::uint64_t>(*g.find(2, "configuration/step"))[0], 200u);
   EXPECT_EQ(g.data<std::uint32_t>(*g.find(2, "particles/N"))[0], 5u);
 
-  if (!python_has_gsd()) GTEST_SKIP() << "/usr/bin/python3 cannot import gsd";
+  OSC_REQUIRE_DEPENDENCY(python_has_gsd(), "/usr/bin/python3 cannot import gsd (apt-get install python3-gsd)");
   std::string body =
       "for t in (read(path), read_py(path)):\n"
       "    assert len(t) == 3, len(t)\n"
@@ -314,7 +314,7 @@ TEST_F(GsdTest, OpenAppendContinuesFile) {
   const RawGsd g = RawGsd::load(path);
   expect_valid_structure(g, 4);
 
-  if (!python_has_gsd()) GTEST_SKIP() << "/usr/bin/python3 cannot import gsd";
+  OSC_REQUIRE_DEPENDENCY(python_has_gsd(), "/usr/bin/python3 cannot import gsd (apt-get install python3-gsd)");
   std::string body =
       "t = read(path)\n"
       "assert len(t) == 4, len(t)\n"
@@ -353,7 +353,7 @@ TEST_F(GsdTest, RecoversFromJunkAfterLastFrame) {
     w.write_frame(make_snapshot(3), 300);
   }
   expect_valid_structure(RawGsd::load(path), 4);
-  if (!python_has_gsd()) GTEST_SKIP() << "/usr/bin/python3 cannot import gsd";
+  OSC_REQUIRE_DEPENDENCY(python_has_gsd(), "/usr/bin/python3 cannot import gsd (apt-get install python3-gsd)");
   EXPECT_PYTHON_OK(run_python(dir_, path,
                               "t = read(path)\nassert len(t) == 4, len(t)\n" +
                                   py_check_frame("t", 3, make_snapshot(3), 300) +
@@ -386,7 +386,7 @@ TEST_F(GsdTest, RecoversFromPartlyWrittenIndex) {
   const RawGsd g = RawGsd::load(path);
   expect_valid_structure(g, 4);
   EXPECT_EQ(g.data<std::uint64_t>(*g.find(3, "configuration/step"))[0], 700u);
-  if (!python_has_gsd()) GTEST_SKIP() << "/usr/bin/python3 cannot import gsd";
+  OSC_REQUIRE_DEPENDENCY(python_has_gsd(), "/usr/bin/python3 cannot import gsd (apt-get install python3-gsd)");
   EXPECT_PYTHON_OK(run_python(dir_, path,
                               "t = read(path)\nassert len(t) == 4, len(t)\n" +
                                   py_check_frame("t", 3, make_snapshot(7), 700) +
@@ -414,7 +414,7 @@ TEST_F(GsdTest, RecoversFromFileTruncatedInsideFrame) {
   }
   const RawGsd g = RawGsd::load(path);
   expect_valid_structure(g, 3);
-  if (!python_has_gsd()) GTEST_SKIP() << "/usr/bin/python3 cannot import gsd";
+  OSC_REQUIRE_DEPENDENCY(python_has_gsd(), "/usr/bin/python3 cannot import gsd (apt-get install python3-gsd)");
   EXPECT_PYTHON_OK(run_python(dir_, path,
                               "t = read(path)\nassert len(t) == 3, len(t)\n" +
                                   py_check_frame("t", 1, make_snapshot(1), 100) +
@@ -442,7 +442,7 @@ TEST_F(GsdTest, IndexGrowsAtEndOfFile) {
   }
   g = RawGsd::load(path);
   expect_valid_structure(g, kFrames + 1);
-  if (!python_has_gsd()) GTEST_SKIP() << "/usr/bin/python3 cannot import gsd";
+  OSC_REQUIRE_DEPENDENCY(python_has_gsd(), "/usr/bin/python3 cannot import gsd (apt-get install python3-gsd)");
   EXPECT_PYTHON_OK(run_python(
       dir_, path,
       "t = read(path)\nassert len(t) == 71, len(t)\n"
@@ -490,7 +490,7 @@ TEST_F(GsdTest, EmptyFrameThenParticles) {
   const RawGsd g = RawGsd::load(path);
   expect_valid_structure(g, 2);
   EXPECT_EQ(g.find(0, "particles/position"), nullptr);
-  if (!python_has_gsd()) GTEST_SKIP() << "/usr/bin/python3 cannot import gsd";
+  OSC_REQUIRE_DEPENDENCY(python_has_gsd(), "/usr/bin/python3 cannot import gsd (apt-get install python3-gsd)");
   EXPECT_PYTHON_OK(run_python(dir_, path,
                               "t = read(path)\nassert len(t) == 2\n"
                               "assert t[0].particles.N == 0\n" +
@@ -576,7 +576,7 @@ TEST_F(GsdTest, RejectsBadInput) {
 // A GSD file written by another application (python-gsd itself) is refused by open_append
 // rather than "repaired".
 TEST_F(GsdTest, RefusesFilesFromOtherWriters) {
-  if (!python_has_gsd()) GTEST_SKIP() << "/usr/bin/python3 cannot import gsd";
+  OSC_REQUIRE_DEPENDENCY(python_has_gsd(), "/usr/bin/python3 cannot import gsd (apt-get install python3-gsd)");
   const std::string path = file("foreign.gsd");
   EXPECT_PYTHON_OK(run_python(dir_, path,
                               "f = gsd.hoomd.open(path, 'wb')\n"

@@ -160,7 +160,7 @@ TEST_F(H5Test, SeriesAppendReopenTruncateRoundTrip) {
   }
 
   // Reference 2: h5py.
-  if (!python_has_h5py()) GTEST_SKIP() << "/usr/bin/python3 cannot import h5py";
+  OSC_REQUIRE_DEPENDENCY(python_has_h5py(), "/usr/bin/python3 cannot import h5py (apt-get install python3-h5py)");
   const osc::test::PyResult r = run_python(dir_, path, R"PY(
 f = h5py.File(path, 'r')
 z = f['series/plate_z']

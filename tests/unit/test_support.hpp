@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -56,7 +57,24 @@ inline bool python_can_import(const std::string& modules) {
   return std::system(("/usr/bin/python3 -c 'import " + modules + "' >/dev/null 2>&1").c_str()) == 0;
 }
 
+// CI sets CI=true (and .ci/run installs every dependency): there, a skip is a failure.
+inline bool in_ci() {
+  const char* ci = std::getenv("CI");
+  return ci != nullptr && std::string(ci) == "true";
+}
+
 }  // namespace osc::test
+
+// Skips the rest of the test, printing the missing dependency it names, unless `available`;
+// under CI=true a missing dependency fails the test instead.
+#define OSC_REQUIRE_DEPENDENCY(available, what)                                          \
+  do {                                                                                   \
+    if (!(available)) {                                                                  \
+      if (::osc::test::in_ci()) FAIL() << "CI=true, so a skip is a failure: " << (what); \
+      std::printf("SKIP: %s\n", std::string(what).c_str());                              \
+      GTEST_SKIP() << (what);                                                            \
+    }                                                                                    \
+  } while (0)
 
 #define EXPECT_PYTHON_OK(res)                                         \
   do {                                                                \

@@ -202,14 +202,14 @@ TEST_F(SweepSummary, PointsFromTheirDirectoriesAndTheTables) {
   EXPECT_EQ(h.read_int64("cycles"), (std::vector<std::int64_t>{30, 30}));
   EXPECT_EQ(h.attr_string("/", "axes"), "drive.Gamma\ndrive.fstar");
   EXPECT_EQ(h.attr_string("amplitude", "unit"), "sigma");
-  if (osc::test::python_can_import("h5py")) {
-    EXPECT_PYTHON_OK(osc::test::run_python(dir_, "import sys, h5py\n", file("summary.h5"), R"(
+  OSC_REQUIRE_DEPENDENCY(osc::test::python_can_import("h5py"),
+                         "/usr/bin/python3 cannot import h5py (apt-get install python3-h5py)");
+  EXPECT_PYTHON_OK(osc::test::run_python(dir_, "import sys, h5py\n", file("summary.h5"), R"(
 with h5py.File(sys.argv[1], "r") as f:
     assert [s.decode() for s in f["pattern"][()]] == ["squares", ""], f["pattern"][()]
     assert list(f["axes/drive.Gamma"][()]) == [2.0, 3.0]
     assert f["wall_s"][0] == 12.5
 )"));
-  }
 }
 
 }  // namespace
