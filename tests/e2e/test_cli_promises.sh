@@ -7,7 +7,8 @@
 #    starts over;
 #  * `--help` of every subcommand prints its usage (exit 0);
 #  * a pile-up (inelastic collapse: constant e = 0.1, grains on a plate at Gamma = 0.5) is exit
-#    status 1 with a message that says what happened;
+#    status 1 with a message that says what happened; with the TC model (grains.tc, plate.tc)
+#    the same layer runs;
 #  * sidewalls and a lid from a run file (system.walls = "xy", system.lid): the run collides with
 #    them and every grain stays inside the box below the lid (trajectory.gsd); a lid alone over
 #    periodic sides is hit (every grain-wall collision then is a lid collision).
@@ -68,6 +69,13 @@ out=$("$OSC" run "$work/collapse.toml" -o "$work/collapse" 2>&1); rc=$?
 [ $rc -eq 1 ] && grep -q "pile up" <<<"$out" && grep -qi "inelastic collapse" <<<"$out" \
   && grep -q "pile up" "$work/collapse/log.txt" \
   && pass "a pile-up (inelastic collapse) is exit status 1 with its cause (stderr and log.txt)" || fail "pile-up: rc=$rc $out"
+
+# The README's remedy, the TC model (Luding & McNamara: elastic if a grain collided less than tc
+# ago), removes that collapse: the same file with grains.tc = plate.tc = 0.01 runs its cycles.
+"$OSC" run "$work/collapse.toml" --set grains.tc=0.01 --set plate.tc=0.01 --set stage.1.cycles=2 \
+  -o "$work/tc" -q; rc=$?
+[ $rc -eq 0 ] && grep -q "finished 2 cycles" "$work/tc/log.txt" \
+  && pass "with the TC model (tc = 0.01) the same layer runs without a pile-up" || fail "TC model run: rc=$rc $(tail -2 "$work/tc/log.txt")"
 
 # --- sidewalls and a lid from a run file --------------------------------------------------------------
 cat > "$work/walls.toml" <<'TOML'
