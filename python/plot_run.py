@@ -204,6 +204,7 @@ def plot_timeseries(ts: Dict[str, np.ndarray], stages, N: int, gravity: float, o
     for ax in axes:
         mark_stages(ax, stages, float(c[0]) - 1, float(c[-1]), vertical=True,
                     labels=(ax is axes[0]))
+    fig.suptitle(f"time series per drive cycle ({N} grains)")
     fig.tight_layout()
     save(fig, os.path.join(out, "timeseries.png"), written)
 

@@ -5,7 +5,9 @@
 # temporary directory, makes the figures with plot_run.py and checks: every expected PNG exists,
 # is non-empty and is a PNG; summary.csv has its header and one row per stage; results.h5 opens
 # with h5py and holds the groups the plots read; trajectory.gsd opens with
-# gsd.hoomd.open(path, 'rb') and its lab coordinates lie in the box. Takes a few seconds.
+# gsd.hoomd.open(path, 'rb') and its lab coordinates lie in the box; the figures' content: the
+# expected number of axes, data in every panel, colour bars, titles, and no blank PNG. Takes a
+# few seconds.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 e2e_init test_plots "$@"
 [ -f "$SRC/python/plot_run.py" ] || die "$SRC/python/plot_run.py not found"
@@ -42,7 +44,36 @@ out=$("$OSC" run "$work/tiny.toml" -o "$run" -q 2>&1); rc=$?
 [ $rc -eq 0 ] || die "oscillon run failed (rc=$rc): $out"
 pass "tiny run finished"
 
-listing=$("$PY" "$SRC/python/plot_run.py" "$run" 2>"$work/plot.err"); rc=$?
+# plot_run.py run through a probe of its one save() (python/plot_run.py): for every figure, the
+# number of axes and what each draws, recorded before it is written.
+listing=$("$PY" - "$run" "$SRC/python" "$work/probe.json" 2>"$work/plot.err" <<'PYEOF'
+import json, sys, numpy as np
+run, pydir, out = sys.argv[1:]
+sys.path.insert(0, pydir)
+import plot_run
+seen, save = {}, plot_run.save
+def probe(fig, path, written):
+    axes = []
+    for ax in fig.axes:
+        def varies(y):
+            y = np.asarray(y, float)
+            y = y[np.isfinite(y)]
+            return y.size >= 2 and y.max() > y.min()
+        lines = sum(1 for l in ax.get_lines() if varies(l.get_ydata()))
+        images = sum(1 for im in ax.get_images() if np.nanstd(np.asarray(im.get_array(), float)) > 0)
+        collections = sum(1 for c in ax.collections if len(c.get_offsets()) > 0 or len(c.get_paths()) > 0)
+        axes.append({"lines": lines, "images": images, "collections": collections,
+                     "colorbar": hasattr(ax, "_colorbar"),
+                     "labelled": bool(ax.get_xlabel() or ax.get_ylabel() or ax.get_title())})
+    seen[path.rsplit("/", 1)[-1]] = {"axes": axes, "title": bool(fig._suptitle and fig._suptitle.get_text())
+                                     or any(ax.get_title() for ax in fig.axes)}
+    save(fig, path, written)
+plot_run.save = probe
+rc = plot_run.main([run])
+json.dump(seen, open(out, "w"))
+sys.exit(rc)
+PYEOF
+); rc=$?
 if [ $rc -ne 0 ]; then
   cat "$work/plot.err"
   die "plot_run.py failed (rc=$rc)"
@@ -66,6 +97,43 @@ done
 while read -r p; do
   [ -s "$p" ] || fail "plot_run.py listed $p, which is missing or empty"
 done <<<"$listing"
+
+# Content, not just a file: each figure has the expected number of axes (panels; colour bars and
+# twin axes counted), every data panel draws data (a line that is not constant, an image that is
+# not uniform, or points), image figures carry a colour bar, every figure a title and labelled
+# axes; and every PNG, the engine's own included, is not blank (pixel statistics).
+check=$("$PY" - "$work/probe.json" "$run/images" <<'PYEOF' 2>&1
+import json, sys, glob, numpy as np
+import matplotlib.image as mpimg
+seen, images = json.load(open(sys.argv[1])), sys.argv[2]
+expected_axes = {"fig2_spacetime.png": 2, "fig3_column_density.png": 2, "amplitude.png": 2,
+                 "timeseries.png": 4, "fig5_hydro_frictional.png": 16,
+                 "fig5_hydro_higher-3.4.png": 16, "fig1_amplitude_vs_gamma.png": 1}
+bad = []
+for name, n in expected_axes.items():
+    fig = seen.get(name)
+    if fig is None:
+        bad.append(f"{name}: not drawn"); continue
+    axes = fig["axes"]
+    if len(axes) != n: bad.append(f"{name}: {len(axes)} axes, expected {n}")
+    data = [a for a in axes if not a["colorbar"]]
+    empty = [i for i, a in enumerate(data) if a["lines"] + a["images"] + a["collections"] == 0]
+    if empty: bad.append(f"{name}: panels {empty} draw nothing")
+    if any(a["images"] for a in data) and not any(a["colorbar"] for a in axes):
+        bad.append(f"{name}: an image without a colour bar")
+    if not fig["title"]: bad.append(f"{name}: no title")
+    if not any(a["labelled"] for a in data): bad.append(f"{name}: no axis labels")
+for p in sorted(glob.glob(images + "/*.png")):
+    im = mpimg.imread(p).astype(float)
+    im = im[..., :3] if im.ndim == 3 else im[..., None]
+    bg = np.median(im.reshape(-1, im.shape[-1]), axis=0)
+    drawn = (np.abs(im - bg).max(axis=-1) > 0.05).mean()
+    if im.std() < 0.05 or drawn < 0.02:
+        bad.append(f"{p.rsplit('/', 1)[-1]}: blank (pixel std {im.std():.3f}, {100 * drawn:.1f}% drawn)")
+print("\n".join(bad) if bad else "ok")
+PYEOF
+)
+[ "$check" = ok ] && pass "figures: expected axes, data in every panel, colour bars, titles; no PNG blank" || fail "figure content: $check"
 
 csv="$run/summary.csv"
 if [ ! -s "$csv" ]; then
