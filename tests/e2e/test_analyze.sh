@@ -9,6 +9,7 @@
 # of timeseries/collisions_by_phase, their totals equal the engine's final counters in log.txt,
 # and the rows of timeseries/plate_collisions_by_phase sum to plate_collisions. `--every 2`
 # halves the frames; a directory that is not a run, and a run without trajectory, exit 2.
+# analyze's own comparison with results.h5 is asserted, and impact_ft lies in its physical range.
 # Takes a few seconds.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 e2e_init test_analyze "$@"
@@ -53,6 +54,33 @@ done
 for s in frictional smooth-3.4 "column_density:" "impact_ft"; do
   grep -qF -- "$s" <<<"$out" || fail "analyze output lacks '$s'"
 done
+# Its comparison with results.h5, asserted: all 6 frames compared; recomputed from float32 GSD
+# positions, at most 1% of the column-density cells differ (a grain moved across a cell edge),
+# no pattern label differs, every other strobed quantity within 1e-3 of the live value, and the
+# energies within 1e-6 (relative) of /timeseries at the same instant.
+printf '%s\n' "$out" > "$work/analyze.out"
+cmp_check=$("$PY" - "$work/analyze.out" 2>&1 <<'PYEOF'
+import re, sys
+text = open(sys.argv[1]).read()
+bad = []
+m = re.search(r"/strobe \((\d+) frames at the same cycles", text)
+if not m or int(m.group(1)) != 6: bad.append(f"frames compared: {m.group(1) if m else 'none'} (expected 6)")
+m = re.search(r"column_density: (\d+) of (\d+) cells differ", text)
+if not m or int(m.group(1)) > 0.01 * int(m.group(2)): bad.append(f"column density: {m.group(0) if m else 'no line'}")
+m = re.search(r"pattern label differs in (\d+) frame", text)
+if not m or int(m.group(1)) != 0: bad.append(f"pattern labels: {m.group(0) if m else 'no line'}")
+m = re.search(r"max \|diff\|:(.*)", text)
+pairs = re.findall(r"(\w+) ([-+0-9.e]+|nan|inf)", m.group(1)) if m else []
+if not pairs: bad.append("no max |diff| line")
+for name, v in pairs:
+    if not float(v) <= 1e-3: bad.append(f"max |diff| {name} {v}")
+m = re.search(r"max relative diff ([-+0-9.e]+)", text)
+if not m or not float(m.group(1)) <= 1e-6: bad.append(f"energies: {m.group(0) if m else 'no line'}")
+print("\n".join(bad) if bad else "ok")
+PYEOF
+)
+[ "$cmp_check" = ok ] && pass "analyze agrees with results.h5 (frames, column density, labels, fields, energies)" \
+  || fail "analyze vs results.h5: $cmp_check"
 
 check=$("$PY" - "$run" <<'PY' 2>&1
 import sys, re, csv, math
@@ -121,9 +149,19 @@ with h5py.File(run + "/analysis.h5", "r") as a, h5py.File(run + "/results.h5", "
 
 rows = list(csv.DictReader(open(run + "/analysis.csv")))
 check([r["name"] for r in rows] == ["frictional", "smooth-3.4"], "analysis.csv: one row per stage")
+# The impact phase (paper's convention, ft = 0 at the plate's lowest point) in its physical range:
+# the layer leaves the plate when the plate decelerates faster than g, at
+# ft_t = asin(1/Gamma)/(2 pi) + 1/4 (0.304 at Gamma = 3, 0.298 at 3.4), and a completely inelastic
+# ball thrown from there lands at ft = 0.254 (Gamma = 3) or 0.315 (Gamma = 3.4; flight 0.95 and
+# 1.02 periods, computed by root finding); a layer's lowest grains land no later than its centre
+# of mass, which flies like that ball, and not before the plate has started up (the paper's
+# layers strike at ft = 0.15 to 0.23, Fig. 5). So 0 < impact_ft <= ball landing + 0.02; NaN (no
+# impact found) fails.
+landing = {"frictional": 0.254, "smooth-3.4": 0.315}
 for r in rows:
     ft = float(r["impact_ft"])
-    check(math.isnan(ft) or 0 <= ft < 1, f"stage {r['name']}: impact_ft {ft} in [0, 1)")
+    check(0 < ft <= landing[r["name"]] + 0.02,
+          f"stage {r['name']}: impact_ft {ft} in (0, {landing[r['name']] + 0.02:.3f}]")
     check(int(r["frames"]) == 3 and int(r["amplitude_frames"]) == 3, f"stage {r['name']}: 3 frames")
     check(float(r["amplitude_mean"]) >= 0 and float(r["amplitude_std"]) >= 0, "amplitude mean, std")
     n = sum(int(r["n_" + p]) for p in ("flat", "stripes", "squares", "hexagons", "disordered"))
