@@ -153,9 +153,44 @@ TEST(run_file, DefaultsFillEverythingNotGiven) {
   run.cycles = 100;
   expected.stages = {run};
   EXPECT_SAME_CONFIG(c, expected);
-  EXPECT_EQ(c.system.N, 8900);
-  EXPECT_EQ(c.stages[0].params.drive.Gamma, 3.0);
-  EXPECT_FALSE(c.stages[0].params.drive.by_amplitude);
+  // ... and those defaults are the README's (Run files table), value by value: the comparison
+  // above alone would pass for any default.
+  const auto& sys = c.system;
+  EXPECT_EQ(sys.N, 8900);
+  EXPECT_EQ(sys.depth, 0.0);
+  EXPECT_EQ(sys.Lx, 200.0);
+  EXPECT_EQ(sys.Ly, 10.0);
+  EXPECT_EQ(sys.seed, 1u);
+  EXPECT_FALSE(sys.walls_x);
+  EXPECT_FALSE(sys.walls_y);
+  EXPECT_EQ(sys.lid, 0.0);
+  EXPECT_EQ(sys.diameter, 1.0);
+  EXPECT_EQ(sys.K, 0.4);
+  EXPECT_EQ(sys.gravity, 1.0);
+  EXPECT_EQ(sys.initial_speed, 5.0);
+  EXPECT_EQ(sys.initial_state, "");
+  const Parameters& p = c.stages[0].params;
+  for (const Material* m : {&p.grains, &p.plate, &p.sidewalls}) {
+    EXPECT_EQ(m->e0, 0.7);
+    EXPECT_EQ(m->beta0, 0.35);
+    EXPECT_EQ(m->mu, 0.5);
+    EXPECT_EQ(m->law, RestitutionLaw::VelocityDependent);
+    EXPECT_EQ(m->tc, 0.0);
+  }
+  EXPECT_FALSE(p.drive.by_amplitude);
+  EXPECT_EQ(p.drive.Gamma, 3.0);
+  EXPECT_EQ(p.drive.fstar, 0.3);
+  const auto& o = c.output;
+  EXPECT_EQ(o.strobe_phase, 0.0);
+  EXPECT_EQ(o.strobe_every, 2);
+  EXPECT_EQ(o.gsd_every, 2);
+  EXPECT_EQ(o.checkpoint_every, 10);
+  EXPECT_EQ(o.progress_seconds, 10.0);
+  EXPECT_EQ(o.grid, 1.0);
+  EXPECT_EQ(o.envelope_grid, 0.0);
+  EXPECT_EQ(o.envelope_dz, 1.0);
+  EXPECT_EQ(o.dz, 0.5);
+  EXPECT_EQ(o.field_phases, 20);
 }
 
 // A run needs stages: [[stage]] tables or a top-level cycles, and not both.
