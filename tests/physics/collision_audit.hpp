@@ -26,9 +26,9 @@
 //     the measured normal part;
 //   * work of a wall moving at u = (0, 0, A w cos(w t)) (plate, lid and sidewalls move with the
 //     container): W = J . u with J = m dv, so dE_lab = W + dE_n + dE_t.
-// A log record at which the pair is not in contact and approaching must be a stale prediction
-// (the engine executes those as no-ops): the states must not change, and their number must be
-// Counters::stale.
+// A log record at which the states do not change is a stale prediction (the engine executes
+// those as no-ops): their number must be Counters::stale (a collision the engine counted but
+// did not apply would break that count); every other record must be a contact, checked above.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -181,14 +181,15 @@ inline AuditResult audit_collisions(const std::function<sim::Engine()>& make, do
     };
     const Vec3 g0 = slip(a0, b0), g1 = slip(a1, b1);
     const double vn = -dot(g0, n);
-    const bool touching = std::abs(contact_gap) < 1e-9 && vn > 0.0;
     const Vec3 dv1 = a1.v - a0.v, dw1 = a1.w - a0.w;
-    if (!touching) {  // a stale prediction: nothing may change
+    const double change =
+        norm(dv1) + norm(dw1) + (pair ? norm(b1.v - b0.v) + norm(b1.w - b0.w) : 0.0);
+    if (change < 1e-12 * (1.0 + norm(a0.v))) {  // a stale prediction, executed as a no-op
       ++res.stale;
-      check(norm(dv1) + norm(dw1) + (pair ? norm(b1.v - b0.v) + norm(b1.w - b0.w) : 0.0),
-            "a record that is no contact changed the state", t);
       continue;
     }
+    check(std::abs(contact_gap), "contact (distance sigma, or the wall's gap 0)", t);
+    check(vn > 0.0 ? 0.0 : 1.0, "approaching at contact", t);
     const double m_r = pair ? 0.5 : 1.0;
     const double e = eq7(*m, vn, vscale);
     const Vec3 vs = g0 + vn * n;

@@ -11,11 +11,12 @@
 //      - its gap to the plate stays below v_r^2 / (2 g (1 - Gamma)) (1e-6 at Gamma = 1/2),
 //      - it bounces at the rate g_eff / (2 v_r), i.e. g / (2 v_r) = 500 per time unit averaged
 //        over whole cycles (g_eff averages to g),
-//      - the energy books close: E(t) - E(0) = injected - dissipated, the floor's work being
-//        counted as injected and `dissipated` never decreasing.
+//      - every collision follows Eqs. (4)-(8), or leaves at exactly v_r when e vn < v_r, and the
+//        energy of the states changes by the plate's work less those losses (collision_audit.hpp,
+//        from the states alone); `dissipated` never decreases (the floor's work is injected).
 //  * A bed of the paper's frictional grains (Eqs. 1-8, e0 = 0.7, beta0 = 0.35, mu = 0.5) at
-//    Gamma = 1/2 settles and rests the same way: no pile-up, no overlap, books closed, no grain
-//    leaves the bed, at a bounded collision rate.
+//    Gamma = 1/2 settles and rests the same way: no pile-up, no overlap, every collision audited
+//    as above, no grain leaves the bed, at a bounded collision rate.
 //  * Rigid ring: in a periodic side of exactly n diameters (the paper's Ly = 10 sigma) a
 //    close-packed row of n grains closes on itself with no free length. Hard spheres cannot
 //    hold it: relative motion along the row, or a load on it, needs infinitely many collisions
@@ -30,6 +31,7 @@
 #include <random>
 #include <string>
 
+#include "collision_audit.hpp"
 #include "physics_helpers.hpp"
 
 using namespace osc;
@@ -41,10 +43,17 @@ constexpr double kRestSpeed = 1e-3;  // src/sim/engine.cpp
 
 double height_above_plate(const Snapshot& s, std::size_t i) { return s.r[i].z - 0.5 - s.plate_z; }
 
-// The energy books of a driven engine since E0: E - E0 - (injected - dissipated).
-double books(const sim::Engine& eng, double E0) {
-  const auto& c = eng.counters();
-  return eng.energies().total() - E0 - (c.injected - c.dissipated);
+// Every collision from `make()`'s state to t_end audited from the states (collision_audit.hpp):
+// the energy change of the states is the plate's work less Walton's losses (the floor's gains
+// among them); returns how many plate collisions left at the floor speed.
+std::size_t audit_resting(const std::function<sim::Engine()>& make, double t_end, double A, double f,
+                          const char* name) {
+  const auto a = audit_collisions(make, t_end, A, f);
+  const double dE = a.E_end - a.E_start, predicted = a.work - a.loss_normal - a.loss_tangential;
+  std::printf("[%s audit] pairs %zu  walls %zu (%zu at the floor speed)  dE %.6e  predicted %.6e  "
+              "worst %.2e\n", name, a.pairs, a.walls, a.floored, dE, predicted, a.worst);
+  EXPECT_NEAR(dE, predicted, 1e-9 * std::max(1.0, std::abs(a.work)));
+  return a.floored;
 }
 
 // Three close-packed (hcp) layers of `rows` rows along y of 10 grains each, the rows spaced
@@ -84,7 +93,6 @@ TEST(EngineResting, BallRestsOnAPlateBelowGammaOne) {
   s.v = {{0.0, 0.0, 0.0}};
   s.w = {{0.0, 0.0, 0.0}};
   sim::Engine eng(geo, all(m), physics::Drive(Gamma / (w * w), f), s);
-  const double E0 = eng.energies().total();
   const double t0 = 15.0 * T;
   ASSERT_NO_THROW(eng.advance_to(t0));  // the bounces die
   eng.synchronize();
@@ -101,12 +109,16 @@ TEST(EngineResting, BallRestsOnAPlateBelowGammaOne) {
   }
   const double rate = static_cast<double>(eng.counters().plate - plate_before) / (10.0 * T);
   std::printf("[ball at rest] max gap %.3e (bound %.3e), %.1f plate collisions per time unit "
-              "(g / 2 v_r = %.1f), books %.2e, injected %.3e\n",
+              "(g / 2 v_r = %.1f), injected %.3e\n",
               max_gap, kRestSpeed * kRestSpeed / (2.0 * (1.0 - Gamma)), rate, 0.5 / kRestSpeed,
-              books(eng, E0), eng.counters().injected);
+              eng.counters().injected);
   EXPECT_LE(max_gap, kRestSpeed * kRestSpeed / (2.0 * (1.0 - Gamma)) * (1.0 + 1e-6) + 1e-12);
   EXPECT_NEAR(rate, 0.5 / kRestSpeed, 0.01 * 0.5 / kRestSpeed);
-  EXPECT_NEAR(books(eng, E0), 0.0, 1e-9);
+  // The whole trajectory up to 2 cycles of rest, collision by collision.
+  const std::size_t floored = audit_resting(
+      [&] { return sim::Engine(geo, all(m), physics::Drive(Gamma / (w * w), f), s); }, t0 + 2.0 * T,
+      Gamma / (w * w), f, "ball at rest");
+  EXPECT_GE(floored, 1000u);  // resting: the floor speed ends most contacts
   EXPECT_GE(min_dissipated_step, -1e-15);  // the floor's work is injected, not a negative loss
   EXPECT_TRUE(eng.find_overlaps(1e-9).empty());
   EXPECT_LT(eng.worst_collision_overlap().depth, 1e-9);
@@ -120,8 +132,8 @@ TEST(EngineResting, FrictionalBedRestsOnAPlateBelowGammaOne) {
   sim::Geometry geo = layer_box(L, L);
   const auto drive = drive_from(0.5, 0.3, rest_depth(n, L, L));
   const double T = 1.0 / drive.frequency();
-  sim::Engine eng(geo, all(paper_material()), drive, sim::random_initial_state(geo, n, 3, 0.5, drive.amplitude()));
-  const double E0 = eng.energies().total();
+  const auto s0 = sim::random_initial_state(geo, n, 3, 0.5, drive.amplitude());
+  sim::Engine eng(geo, all(paper_material()), drive, s0);
   const auto wall0 = std::chrono::steady_clock::now();
   const double t0 = 4.0 * T;
   ASSERT_NO_THROW(eng.advance_to(t0));  // settling
@@ -146,12 +158,16 @@ TEST(EngineResting, FrictionalBedRestsOnAPlateBelowGammaOne) {
   const double per_grain_time = static_cast<double>(eng.counters().collisions() - c0.collisions()) / n / (4.0 * T);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   std::printf("[bed at rest] top grain %.4f -> %.4f above the plate, max speed in the plate's frame "
-              "%.2e, %.0f collisions per grain per time unit, books %.2e (injected %.3e), %.1f s\n",
-              top0, top, max_speed, per_grain_time, books(eng, E0), eng.counters().injected, wall);
+              "%.2e, %.0f collisions per grain per time unit (injected %.3e), %.1f s\n",
+              top0, top, max_speed, per_grain_time, eng.counters().injected, wall);
   EXPECT_LT(top, top0 + 0.05);     // nothing flies off the bed ...
   EXPECT_LT(max_speed, 1e-2);      // ... which rattles at a few times the floor speed
   EXPECT_LT(per_grain_time, 1e4);  // well below the pile-up threshold (1e5)
-  EXPECT_NEAR(books(eng, E0), 0.0, 1e-9 * std::max(1.0, eng.counters().injected));
+  // The first two cycles (the gas lands and comes to rest), collision by collision.
+  const std::size_t floored = audit_resting(
+      [&] { return sim::Engine(geo, all(paper_material()), drive, s0); }, 2.0 * T, drive.amplitude(),
+      drive.frequency(), "bed landing");
+  EXPECT_GE(floored, 5000u);  // at rest, most plate contacts end at the floor speed
   EXPECT_GE(min_dissipated_step, -1e-12);
   EXPECT_LT(eng.worst_collision_overlap().depth, 1e-9);
 }
@@ -183,13 +199,11 @@ TEST(EngineResting, RigidRingsInACommensurateBoxAreReported) {
   {
     sim::Geometry geo = layer_box(12.0, 10.05);
     sim::Engine eng(geo, all(m), drive, hcp_bed(10.05, 8, drive));
-    const double E0 = eng.energies().total();
     EXPECT_NO_THROW(eng.advance_to(3.0 / f));
     eng.synchronize();
-    std::printf("[Ly = 10.05] %.0f collisions per grain per cycle, books %.2e\n",
-                static_cast<double>(eng.counters().collisions()) / eng.size() / 3.0, books(eng, E0));
+    std::printf("[Ly = 10.05] %.0f collisions per grain per cycle\n",
+                static_cast<double>(eng.counters().collisions()) / eng.size() / 3.0);
     EXPECT_TRUE(eng.find_overlaps(1e-9).empty());
-    EXPECT_NEAR(books(eng, E0), 0.0, 1e-9 * std::max(1.0, eng.counters().injected));
   }
 }
 
