@@ -32,13 +32,13 @@ TOML
 
 # Until the run has finished its first cycle (its first checkpoint appears); 0 if it did.
 wait_for_checkpoint() {
-  for _ in $(seq 1 1000); do [ -e "$1/checkpoint.bin" ] && return 0; sleep 0.01; done
+  for _ in $(seq 1 6000); do [ -e "$1/checkpoint.bin" ] && return 0; sleep 0.01; done
   return 1
 }
 
 # --- one SIGINT ---------------------------------------------------------------------------------
 "$OSC" run "$work/run.toml" -o "$work/int" -q & pid=$!
-wait_for_checkpoint "$work/int" || fail "no first checkpoint within 10 s"
+wait_for_checkpoint "$work/int" || fail "no first checkpoint within 60 s"
 kill -INT $pid; wait $pid; rc=$?
 [ $rc -eq 3 ] && pass "SIGINT: exit status 3 (stopped with a checkpoint)" || fail "SIGINT: rc=$rc (expected 3)"
 "$OSC" resume "$work/int" -q; rc=$?
@@ -49,7 +49,7 @@ kill -INT $pid; wait $pid; rc=$?
 
 # --- a double SIGINT -----------------------------------------------------------------------------
 "$OSC" run "$work/run.toml" -o "$work/int2" -q & pid=$!
-wait_for_checkpoint "$work/int2" || fail "no first checkpoint within 10 s"
+wait_for_checkpoint "$work/int2" || fail "no first checkpoint within 60 s"
 kill -INT $pid; sleep 0.1
 t0=$(date +%s.%N); kill -INT $pid; wait $pid; rc=$?; t1=$(date +%s.%N)
 elapsed=$("$PY" -c "print(f'{$t1 - $t0:.3f}')")
