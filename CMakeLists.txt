@@ -27,6 +27,12 @@ if(NOT OSC_GIT_COMMIT)
   set(OSC_GIT_COMMIT "unknown")
 endif()
 
+# The libraries are also linked into the Python module (a shared object), so they are position
+# independent; -fno-semantic-interposition keeps calls within a library as direct as in the
+# executables (which Debian's compiler builds as PIE anyway).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
+
 # Dependencies run one way: core <- physics <- events <- sim (the engine);
 # core <- analysis; sim <- io (formats, run files, checkpoints);
 # {sim, analysis, io} <- output (observers that write a run directory) <- sweep <- app.
@@ -84,6 +90,41 @@ if(APP_SRC)
   endif()
 endif()
 
+# The Python module `oscillon` (pybind11 from Debian: python3-pybind11) for Debian's
+# /usr/bin/python3: build/python/oscillon/ holds the package (src/python/oscillon/*.py, the readers of
+# python/oscillon_io.py as oscillon.rundir, and the compiled oscillon._oscillon from
+# src/python/); PYTHONPATH=build/python imports it, `make install` installs it.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is built for")
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG REQUIRED)
+set(OSC_PYTHON_PACKAGE ${CMAKE_BINARY_DIR}/python/oscillon)
+pybind11_add_module(_oscillon src/python/module.cpp src/python/simulation.cpp)
+target_link_libraries(_oscillon PRIVATE oscillon_output)
+set_target_properties(_oscillon PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${OSC_PYTHON_PACKAGE})
+file(GLOB OSC_PYTHON_SOURCES CONFIGURE_DEPENDS src/python/oscillon/*.py)
+set(OSC_PYTHON_COPIES)
+foreach(src ${OSC_PYTHON_SOURCES} ${CMAKE_SOURCE_DIR}/python/oscillon_io.py)
+  get_filename_component(name ${src} NAME)
+  if(name STREQUAL "oscillon_io.py")
+    set(name rundir.py)
+  endif()
+  add_custom_command(OUTPUT ${OSC_PYTHON_PACKAGE}/${name}
+                     COMMAND ${CMAKE_COMMAND} -E copy ${src} ${OSC_PYTHON_PACKAGE}/${name} DEPENDS ${src})
+  list(APPEND OSC_PYTHON_COPIES ${OSC_PYTHON_PACKAGE}/${name})
+endforeach()
+add_custom_target(oscillon_python ALL DEPENDS ${OSC_PYTHON_COPIES})
+add_dependencies(_oscillon oscillon_python)
+
+# make install: the binary, and the package where /usr/bin/python3 finds it (its site-packages).
+execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib'))"
+                OUTPUT_VARIABLE OSC_PYTHON_SITE OUTPUT_STRIP_TRAILING_WHITESPACE)
+set(OSCILLON_PYTHON_INSTALL_DIR ${OSC_PYTHON_SITE} CACHE PATH "where make install puts the oscillon package")
+install(DIRECTORY ${OSC_PYTHON_PACKAGE} DESTINATION ${OSCILLON_PYTHON_INSTALL_DIR}
+        PATTERN "__pycache__" EXCLUDE)
+if(TARGET oscillon)
+  install(TARGETS oscillon RUNTIME DESTINATION bin)
+endif()
+
 enable_testing()
 include(GoogleTest)
 # One test executable per file; tests/physics are labelled "physics".
@@ -133,6 +174,16 @@ foreach(t ${E2E_TESTS})
   add_test(NAME e2e_${name} COMMAND bash ${t} $<TARGET_FILE:oscillon> ${CMAKE_SOURCE_DIR})
   # Exit status 77: the test cannot run here (e.g. no mpirun) and is reported as skipped.
   set_tests_properties(e2e_${name} PROPERTIES LABELS e2e TIMEOUT 900 SKIP_RETURN_CODE 77)
+endforeach()
+# The Python module's tests (tests/e2e/python/test_*.py, pytest from python3-pytest) with
+# /usr/bin/python3, the module from build/python and the binary.
+file(GLOB PY_MODULE_TESTS CONFIGURE_DEPENDS tests/e2e/python/test_*.py)
+foreach(t ${PY_MODULE_TESTS})
+  get_filename_component(name ${t} NAME_WE)
+  add_test(NAME python_${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t}
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/e2e/python)
+  set_tests_properties(python_${name} PROPERTIES LABELS e2e TIMEOUT 900 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OSCILLON_BINARY=$<TARGET_FILE:oscillon>;OSCILLON_SOURCE=${CMAKE_SOURCE_DIR};MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
 endforeach()
 # The sweep tests run two simulations at once: under ctest -j 2 they take both slots.
 foreach(name test_sweep test_sweep_mpi)

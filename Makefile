@@ -1,17 +1,18 @@
 # oscillon — the two commands a fresh Debian 12 machine needs:
 #   make demo   install dependencies, build (Release), run the demo, show where the pictures are
 #   make test   install dependencies, build, run the whole test suite under ctest
+# (make install: the binary and the Python module `oscillon` for /usr/bin/python3)
 BUILD ?= build
 JOBS ?= 2
 PY := /usr/bin/python3
 
-.PHONY: deps build demo test bench clean
+.PHONY: deps build demo test bench install clean
 
 deps:
 	@bash scripts/install-deps.sh
 
 build: deps
-	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release > /dev/null
+	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=$(PY) > /dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
 
 demo: build
@@ -25,6 +26,9 @@ test: build
 
 bench: build
 	$(BUILD)/oscillon bench
+
+install: build
+	cmake --install $(BUILD)
 
 clean:
 	rm -rf $(BUILD)

@@ -6,7 +6,8 @@ packages=(
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev libpcg-cpp-dev
   libhdf5-dev libfftw3-dev libpng-dev libgtest-dev
   openmpi-bin libopenmpi-dev
-  python3 python3-numpy python3-matplotlib python3-h5py python3-gsd
+  python3 python3-dev python3-numpy python3-matplotlib python3-h5py python3-gsd
+  python3-pybind11 python3-pytest
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -987,6 +987,26 @@ RunConfig parse_run_file(const std::string& toml_text, const std::vector<std::st
   return config;
 }
 
+Parameters change_parameters(const Parameters& current, const std::vector<std::string>& changes,
+                             const std::string& label) {
+  toml::table doc;
+  std::map<std::string, std::string> origin;
+  std::map<const toml::node*, std::string> nodes;
+  for (const auto& text : changes) {
+    const Override o = apply_override(doc, text, label);
+    if (std::find(kParameterSections.begin(), kParameterSections.end(), o.parts.front()) == kParameterSections.end() ||
+        o.parts.size() < 2)
+      throw ConfigError(fmt::format("{} {}: {} cannot change during a run (allowed: the keys of [grains], "
+                                    "[plate], [sidewalls] and [drive], e.g. drive.Gamma=2.5)",
+                                    label, text, o.path),
+                        o.path);
+    origin[o.path] = o.text;
+    nodes[o.node] = o.text;
+  }
+  const Reader r(label, origin, label, nodes);
+  return apply_parameters(current, read_parameter_tables(doc, "", 0, r), "", r);
+}
+
 RunConfig load_run_file(const std::string& path, const std::vector<std::string>& overrides,
                         std::vector<std::string>* warnings) {
   std::error_code ec;

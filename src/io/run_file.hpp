@@ -149,6 +149,15 @@ RunConfig parse_run_file(const std::string& toml_text, const std::vector<std::st
 RunConfig load_run_file(const std::string& path, const std::vector<std::string>& overrides = {},
                         std::vector<std::string>* warnings = nullptr);
 
+// A change of parameters during a run (the Python module's Simulation.change): `changes` are
+// "key=value" strings of the keys of [grains], [plate], [sidewalls] and [drive] ("drive.Gamma=2.5",
+// "plate.mu=0"), read and checked exactly like a stage's tables and applied to `current` by the
+// stages' rules of inheritance (the two drive forms are not mixed; switching form needs both of
+// its keys). Messages name the change as "<label> <key=value>" and the key by its dotted path;
+// any other key is refused. Throws ConfigError.
+Parameters change_parameters(const Parameters& current, const std::vector<std::string>& changes,
+                             const std::string& label = "change");
+
 // The built-in demo: the paper's quasi-2D frictional layer (Sec. II, Fig. 2 before t = 0):
 // 8900 grains in a 200 x 10 box, periodic in x and y, e0 = 0.7, beta0 = 0.35, mu = 0.5 for
 // grains and plate, Gamma = 3.0, f* = 0.3, one stage "pattern" of 60 cycles.

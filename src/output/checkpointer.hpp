@@ -20,6 +20,8 @@ class Checkpointer : public sim::Observer {
   void before_write(std::function<void(const sim::RunPosition&)> f) { before_write_ = std::move(f); }
   // Observers whose state goes into the checkpoint with the engine.
   void keep_state_of(sim::Observer* o) { stateful_.push_back(o); }
+  // The configuration the next checkpoints belong to (it changed during the run).
+  void set_config_toml(std::string toml) { config_toml_ = std::move(toml); }
 
   void on_cycle_end(const sim::Engine& e, const sim::Context& ctx) override;
   void on_finish(const sim::Engine& e, const sim::Context& ctx) override { write(e, ctx.position); }

@@ -97,6 +97,11 @@ Session::Session(const std::string& d, RunConfig c, std::string toml, bool fresh
   auto progress = std::make_unique<ProgressReporter>(total, out.progress_seconds, quiet);
   auto ck = std::make_unique<Checkpointer>(dir.checkpoint(), out.checkpoint_every, config_toml);
   ck->before_write([this](const sim::RunPosition& p) {
+    if (config_changed_) {
+      io::atomic_write_file(dir.config_toml(), config_toml);
+      io::atomic_write_file(dir.config_json(), io::to_json(config));
+      config_changed_ = false;
+    }
     results->snapshot();
     status("running", p);
   });
@@ -116,6 +121,13 @@ void Session::restore(const io::Checkpoint& ck) {
     const auto it = ck.observers.find(o->name());
     if (!o->name().empty() && it != ck.observers.end()) o->restore_state(it->second);
   }
+}
+
+void Session::change_config(const RunConfig& c) {
+  config = c;
+  config_toml = io::to_toml(c);
+  checkpointer->set_config_toml(config_toml);
+  config_changed_ = true;
 }
 
 }  // namespace osc::output

@@ -79,6 +79,14 @@ struct Session {
   Session(const std::string& d, RunConfig c, std::string toml, bool fresh, bool quiet, double wall_before_s = 0.0);
 
   void restore(const io::Checkpoint& ck);
+
+  // The configuration changed during the run (the Python module's mid-run changes split a
+  // stage): config.toml and config.json are rewritten just before the next checkpoint, which
+  // belongs to the new configuration, so that the directory stays resumable.
+  void change_config(const RunConfig& c);
+
+ private:
+  bool config_changed_ = false;
 };
 
 }  // namespace osc::output

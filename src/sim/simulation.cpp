@@ -1,7 +1,11 @@
 #include "sim/simulation.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <utility>
+
+#include <fmt/format.h>
 
 #include "sim/setup.hpp"
 
@@ -23,56 +27,110 @@ void Simulation::apply_stage(const RunConfig& config, const Stage& stage, Engine
   engine.set_drive(A, f);  // synchronizes
 }
 
+Context Simulation::context() const {
+  const auto n_stages = static_cast<std::int32_t>(config_.stages.size());
+  return Context{config_, config_.stages[std::min(pos_.stage, n_stages - 1)], pos_};
+}
+
+void Simulation::to_next_stage_if_done() {
+  const auto n_stages = static_cast<std::int32_t>(config_.stages.size());
+  while (pos_.stage < n_stages && pos_.stage_cycle >= config_.stages[pos_.stage].cycles) {
+    ++pos_.stage;
+    pos_.stage_cycle = 0;
+  }
+}
+
 Simulation::Outcome Simulation::run(const std::function<bool()>& stop) {
   const auto n_stages = static_cast<std::int32_t>(config_.stages.size());
-  for (; pos_.stage < n_stages; ++pos_.stage, pos_.stage_cycle = 0) {
-    const Stage& stage = config_.stages[pos_.stage];
-    const Context start{config_, stage, pos_};
-    if (pos_.stage_cycle == 0) {
-      apply_stage(config_, stage, engine_);
-      for (auto* o : observers_) o->on_stage_start(engine_, start);
+  to_next_stage_if_done();
+  while (pos_.stage < n_stages) {
+    if (!cycle_) begin_cycle();
+    end_cycle();
+    const bool last = pos_.stage_cycle == config_.stages[pos_.stage].cycles && pos_.stage + 1 == n_stages;
+    if (!last && stop()) {
+      to_next_stage_if_done();  // stopped exactly at a stage boundary: the next stage is where it stands
+      for (auto* o : observers_) o->on_finish(engine_, context());
+      return Outcome::Stopped;
     }
-    while (pos_.stage_cycle < stage.cycles) {
-      run_cycle(Context{config_, stage, pos_});
-      ++pos_.stage_cycle;
-      ++pos_.cycle;
-      const Context end{config_, stage, pos_};
-      for (auto* o : observers_) o->on_cycle_end(engine_, end);
-      const bool last = pos_.stage_cycle == stage.cycles && pos_.stage + 1 == n_stages;
-      if (!last && stop()) {
-        if (pos_.stage_cycle == stage.cycles) {  // stopped exactly at a stage boundary
-          ++pos_.stage;
-          pos_.stage_cycle = 0;
-        }
-        for (auto* o : observers_) o->on_finish(engine_, Context{config_, config_.stages[std::min(pos_.stage, n_stages - 1)], pos_});
-        return Outcome::Stopped;
-      }
-    }
+    to_next_stage_if_done();
   }
-  const Context done{config_, config_.stages.back(), pos_};
-  for (auto* o : observers_) o->on_finish(engine_, done);
+  for (auto* o : observers_) o->on_finish(engine_, context());
   return Outcome::Finished;
 }
 
-void Simulation::run_cycle(const Context& ctx) {
+void Simulation::begin_cycle() {
+  const Stage& stage = config_.stages[pos_.stage];
+  if (pos_.stage_cycle == 0) {
+    apply_stage(config_, stage, engine_);
+    for (auto* o : observers_) o->on_stage_start(engine_, context());
+  }
   // The cycle starts at phase 0 (the drive was rebased there); samples at their phases, in order.
-  const double t0 = engine_.time();
-  const double period = 1.0 / engine_.drive().frequency();
-  std::vector<std::pair<Sample, Observer*>> samples;
+  CycleInProgress c;
+  c.t0 = engine_.time();
+  c.period = 1.0 / engine_.drive().frequency();
   for (auto* o : observers_) {
     const Trigger tr = o->trigger();
-    if (!tr.fires_on(ctx.position.cycle)) continue;
-    for (std::int32_t k = 0; k < tr.count; ++k) samples.push_back({Sample{k, tr.phase_of(k)}, o});
+    if (!tr.fires_on(pos_.cycle)) continue;
+    for (std::int32_t k = 0; k < tr.count; ++k) c.samples.push_back({Sample{k, tr.phase_of(k)}, o});
   }
-  std::stable_sort(samples.begin(), samples.end(),
+  std::stable_sort(c.samples.begin(), c.samples.end(),
                    [](const auto& a, const auto& b) { return a.first.phase < b.first.phase; });
-  for (const auto& [sample, o] : samples) {
-    engine_.advance_to(t0 + sample.phase * period);
+  cycle_ = std::move(c);
+}
+
+void Simulation::fire_samples_up_to(double phase) {
+  CycleInProgress& c = *cycle_;
+  const Context ctx = context();
+  for (; c.next < c.samples.size() && c.samples[c.next].first.phase <= phase; ++c.next) {
+    const auto& [sample, o] = c.samples[c.next];
+    engine_.advance_to(c.t0 + sample.phase * c.period);
     o->on_sample(engine_, ctx, sample);
   }
-  engine_.advance_to(t0 + period);
+}
+
+void Simulation::advance_to_phase(double phase) {
+  if (!(phase >= 0.0 && phase < 1.0))
+    throw std::invalid_argument(fmt::format("phase {} is outside a cycle: allowed [0, 1)", phase));
+  to_next_stage_if_done();
+  if (finished()) throw std::logic_error("the run has finished: no cycle left to advance in");
+  if (!cycle_) begin_cycle();
+  if (phase < cycle_->reached)
+    throw std::invalid_argument(
+        fmt::format("the cycle in progress is already at phase {}: cannot go back to {}", cycle_->reached, phase));
+  fire_samples_up_to(phase);
+  engine_.advance_to(cycle_->t0 + phase * cycle_->period);
+  cycle_->reached = phase;
+}
+
+void Simulation::end_cycle() {
+  fire_samples_up_to(1.0);
+  engine_.advance_to(cycle_->t0 + cycle_->period);
   engine_.rebase_drive(0.0);
   engine_.synchronize();
+  cycle_.reset();
+  ++pos_.stage_cycle;
+  ++pos_.cycle;
+  const Context end = context();
+  for (auto* o : observers_) o->on_cycle_end(engine_, end);
+}
+
+std::int32_t change_parameters(RunConfig& config, std::int32_t stage, std::int64_t at_cycle, std::int64_t run_cycle,
+                               const Parameters& params) {
+  if (stage < 0 || stage >= static_cast<std::int32_t>(config.stages.size()) || at_cycle < 0 ||
+      at_cycle >= config.stages[stage].cycles)
+    throw std::invalid_argument("a change of parameters must fall inside a stage: the run has no cycles left");
+  Stage& current = config.stages[stage];
+  if (at_cycle == 0) {
+    current.params = params;
+    return stage;
+  }
+  Stage rest;
+  rest.name = current.name.substr(0, current.name.find('@')) + "@" + std::to_string(run_cycle);
+  rest.cycles = current.cycles - at_cycle;
+  rest.params = params;
+  current.cycles = at_cycle;
+  config.stages.insert(config.stages.begin() + stage + 1, std::move(rest));
+  return stage + 1;
 }
 
 }  // namespace osc::sim
