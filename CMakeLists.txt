@@ -183,7 +183,7 @@ foreach(t ${PY_MODULE_TESTS})
   add_test(NAME python_${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/e2e/python)
   set_tests_properties(python_${name} PROPERTIES LABELS e2e TIMEOUT 900 ENVIRONMENT
-    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OSCILLON_BINARY=$<TARGET_FILE:oscillon>;OSCILLON_SOURCE=${CMAKE_SOURCE_DIR};MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OSCILLON_BINARY=$<TARGET_FILE:oscillon>;OSCILLON_BUILD=${CMAKE_BINARY_DIR};OSCILLON_SOURCE=${CMAKE_SOURCE_DIR};MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
 endforeach()
 # The sweep tests run two simulations at once: under ctest -j 2 they take both slots.
 foreach(name test_sweep test_sweep_mpi)

@@ -121,6 +121,15 @@ struct PySimulation {
   PySimulation(const RunConfig& c, const std::string& dir, bool force, bool quiet) : run(c, dir, force, quiet) {}
   Simulation run;
   std::optional<py::error_already_set> pending;
+  int in_callback = 0;  // > 0 while a callback runs (the engine paused: its state may be read)
+
+  // The engine's state is read only when it is not running, or from a callback: run() releases
+  // the GIL, so another thread could otherwise read it mid-event.
+  const Simulation& readable() const {
+    if (run.running() && in_callback == 0)
+      throw std::logic_error("the simulation is running (in another thread): read it from a callback or after run()");
+    return run;
+  }
 
   // At a cycle boundary (GIL not held): should the run stop? Ctrl-C (Python's SIGINT handler
   // raising KeyboardInterrupt) and callback errors say yes.
@@ -163,11 +172,13 @@ class Callback : public sim::Observer {
     if (owner_.pending) return;  // after an error the cycle ends without callbacks, then the run stops
     Snapshot s = e.snapshot();
     s.cycle = ctx.position.cycle;
+    ++owner_.in_callback;
     try {
       fn_(py::cast(std::move(s)));
     } catch (py::error_already_set& err) {
       owner_.pending.emplace(std::move(err));
     }
+    --owner_.in_callback;
   }
 
  private:
@@ -515,11 +526,11 @@ PYBIND11_MODULE(_oscillon, m) {
           "`every` (from the next cycle begun). fn runs with the GIL, the engine paused; it may read the "
           "simulation and call change(). An exception in fn (KeyboardInterrupt included) ends the callbacks of "
           "that cycle, stops the run at its boundary (a checkpoint is written) and is raised by run().")
-      .def("snapshot", [](const PySimulation& s) { return s.run.snapshot(); },
+      .def("snapshot", [](const PySimulation& s) { return s.readable().snapshot(); },
            "The state now (a copy): numpy arrays with time, cycle, phase and plate height.")
-      .def("energies", [](const PySimulation& s) { return s.run.engine().energies(); },
+      .def("energies", [](const PySimulation& s) { return s.readable().engine().energies(); },
            "Translational, rotational and potential energy now [m g sigma].")
-      .def_property_readonly("counters", [](const PySimulation& s) { return s.run.engine().counters(); },
+      .def_property_readonly("counters", [](const PySimulation& s) { return s.readable().engine().counters(); },
                              "Collisions and energy books since the start of the run (Counters).")
       .def_property_readonly("time", [](const PySimulation& s) { return s.run.engine().time(); },
                              "[sqrt(sigma/g)]")

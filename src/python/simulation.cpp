@@ -184,7 +184,7 @@ void Simulation::advance_to_phase(double phase) {
 }
 
 void Simulation::change(const std::vector<std::string>& changes) {
-  if (!failure_.empty()) check_usable();
+  if (!failure_.empty()) check_usable();  // throws: the run failed (a change from a callback is allowed)
   if (finished()) throw std::logic_error("the run has finished: no cycle is left for a change to act on");
   if (running_) {  // from a callback: checked now, applied at the next boundary
     (void)io::change_parameters(current_stage().params, changes, "change");

@@ -56,3 +56,20 @@ def test_docs_are_the_docstrings():
     doc = open(os.path.join(SOURCE, "docs", "python.md")).read()
     for name in re.findall(r"examples/python/(\w+\.py)", doc):
         assert os.path.exists(os.path.join(EXAMPLES, name)), name
+
+
+def test_make_install_puts_the_module_where_python_finds_it(tmp_path):
+    build = os.environ.get("OSCILLON_BUILD")
+    if not build:
+        pytest.skip("OSCILLON_BUILD (the build directory) is not set")
+    p = subprocess.run(["cmake", "--install", build], capture_output=True, text=True,
+                       env={**os.environ, "DESTDIR": str(tmp_path)})
+    assert p.returncode == 0, p.stderr
+    import sysconfig
+    site = str(tmp_path) + sysconfig.get_path("platlib")     # where /usr/bin/python3 looks
+    code = "import oscillon, sys; assert oscillon.__file__.startswith(sys.argv[1]); print(oscillon.Simulation)"
+    p = subprocess.run([sys.executable, "-c", code, site], capture_output=True, text=True, cwd=str(tmp_path),
+                       env={**{k: v for k, v in os.environ.items() if k != "PYTHONPATH"}, "PYTHONPATH": site})
+    assert p.returncode == 0, p.stderr
+    assert os.access(str(tmp_path) + "/usr/local/bin/oscillon", os.X_OK) or any(
+        f == "oscillon" for _, _, files in os.walk(tmp_path) for f in files)
