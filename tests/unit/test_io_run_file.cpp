@@ -915,4 +915,33 @@ TEST(run_file, MessageAboutAnOverriddenValueNamesTheOverride) {
   }
 }
 
+// A mid-run change (the Python module's Simulation.change) is read like a stage's tables: the
+// same checks and messages, keys by their dotted path, the stages' rule for the drive's forms.
+TEST(run_file, ChangeParametersByTheRulesOfStages) {
+  Parameters p;  // Gamma 3, fstar 0.3, mu 0.5
+  const Parameters q = osc::io::change_parameters(p, {"drive.Gamma=2.5", "plate.mu=0"});
+  EXPECT_EQ(q.drive.Gamma, 2.5);
+  EXPECT_EQ(q.drive.fstar, 0.3);  // within a form a missing key keeps its value
+  EXPECT_EQ(q.plate.mu, 0.0);
+  EXPECT_EQ(q.grains.mu, 0.5);
+  const Parameters r = osc::io::change_parameters(p, {"drive.A=0.2", "drive.f=0.4"});
+  EXPECT_TRUE(r.drive.by_amplitude);
+  EXPECT_EQ(r.drive.A, 0.2);
+  const auto error = [&](std::vector<std::string> changes) {
+    try {
+      osc::io::change_parameters(p, changes);
+    } catch (const ConfigError& e) {
+      return std::pair<std::string, std::string>{e.what(), e.key()};
+    }
+    return std::pair<std::string, std::string>{"no error", ""};
+  };
+  EXPECT_EQ(error({"grains.e0=1.5"}),
+            (std::pair<std::string, std::string>{"change grains.e0=1.5: grains.e0 = 1.5 is out of range: allowed [0, 1]",
+                                                 "grains.e0"}));
+  EXPECT_EQ(error({"grains.e00=1"}).second, "grains.e00");
+  EXPECT_EQ(error({"drive.A=0.2"}).second.rfind("drive.", 0), 0u);  // switching form needs both keys
+  EXPECT_EQ(error({"system.N=10"}).second, "system.N");             // not a parameter
+  EXPECT_EQ(error({"cycles=3"}).second, "cycles");
+}
+
 }  // namespace
