@@ -216,14 +216,17 @@ def test_gil_is_released_while_the_engine_runs():
 def interrupted_run(tmp_path, when):
     """A tiny run with a directory, interrupted by SIGINT; returns (directory, sim)."""
     d = tmp_path / "run"
-    sim = oscillon.Simulation(tiny_config(["stage.1.cycles=300"]), directory=str(d))
+    sim = oscillon.Simulation(tiny_config(["stage.1.cycles=150"]), directory=str(d))
     if when == "callback":
         def ctrl_c(s):
             if s.cycle == 5:
                 signal.raise_signal(signal.SIGINT)      # Ctrl-C while Python code runs in a callback
         sim.add_callback(ctrl_c, phase=0.5)
     else:                                               # Ctrl-C while the engine runs, GIL released
-        threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
+        def arm(s):
+            if s.cycle == 3:                            # 50 ms later: some cycles on, in the engine
+                threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()
+        sim.add_callback(arm, phase=0.5)
     with pytest.raises(KeyboardInterrupt):
         sim.run()
     return d, sim
@@ -236,6 +239,8 @@ def test_keyboard_interrupt_leaves_a_resumable_directory(tmp_path, when):
     assert 0 < stopped_at < sim.total_cycles
     if when == "callback":
         assert stopped_at == 6                          # the boundary after the callback's cycle
+    else:
+        assert stopped_at >= 4
     status = json.loads((d / "status.json").read_text())
     assert status["state"] == "stopped" and status["cycle"] == stopped_at
     assert "oscillon resume" in (d / "log.txt").read_text()
