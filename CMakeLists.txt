@@ -98,7 +98,7 @@ set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 CONFIG REQUIRED)
 set(OSC_PYTHON_PACKAGE ${CMAKE_BINARY_DIR}/python/oscillon)
-pybind11_add_module(_oscillon src/python/module.cpp src/python/simulation.cpp)
+pybind11_add_module(_oscillon NO_EXTRAS src/python/module.cpp src/python/simulation.cpp)  # NO_EXTRAS: no LTO
 target_link_libraries(_oscillon PRIVATE oscillon_output)
 set_target_properties(_oscillon PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${OSC_PYTHON_PACKAGE})
 file(GLOB OSC_PYTHON_SOURCES CONFIGURE_DEPENDS src/python/oscillon/*.py)
