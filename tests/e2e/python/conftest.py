@@ -55,3 +55,14 @@ def read_bytes(path):
 @pytest.fixture
 def tiny():
     return tiny_config
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """Under CI=true (set by .ci/run, whose make test installs every dependency) a skipped test
+    is a failure, as everywhere in the suite (tests/e2e/lib.sh)."""
+    outcome = yield
+    report = outcome.get_result()
+    if report.skipped and os.environ.get("CI") == "true" and not hasattr(report, "wasxfail"):
+        report.outcome = "failed"
+        report.longrepr = f"CI=true: a skip is a failure: {report.longrepr}"
