@@ -48,10 +48,20 @@ kill -INT $pid; wait $pid; rc=$?
   || fail "SIGINT + resume: rc=$rc, $(grep resuming "$work/int/log.txt")"
 
 # --- a double SIGINT -----------------------------------------------------------------------------
-"$OSC" run "$work/run.toml" -o "$work/int2" -q & pid=$!
-wait_for_checkpoint "$work/int2" || fail "no first checkpoint within 60 s"
-kill -INT $pid; sleep 0.1
-t0=$(date +%s.%N); kill -INT $pid; wait $pid; rc=$?; t1=$(date +%s.%N)
+# On a loaded machine the first signal's cycle boundary may come before the second signal: the
+# run then stops with status 3 and the scenario proves nothing; it is tried again (3 tries).
+for try in 1 2 3; do
+  rm -rf "$work/int2"
+  "$OSC" run "$work/run.toml" -o "$work/int2" -q & pid=$!
+  wait_for_checkpoint "$work/int2" || fail "no first checkpoint within 60 s"
+  kill -INT $pid; sleep 0.1
+  if kill -0 $pid 2>/dev/null; then
+    t0=$(date +%s.%N); kill -INT $pid; wait $pid; rc=$?; t1=$(date +%s.%N)
+    break
+  fi
+  wait $pid; rc=$?; t0=0; t1=0
+  echo "note: try $try: the run stopped at its cycle boundary (rc=$rc) before the second SIGINT; again"
+done
 elapsed=$("$PY" -c "print(f'{$t1 - $t0:.3f}')")
 [ $rc -eq 130 ] && "$PY" -c "import sys; sys.exit(not $t1 - $t0 < 1.0)" \
   && pass "a second SIGINT exits at once (rc=130, ${elapsed} s after it)" \
