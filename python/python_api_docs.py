@@ -46,7 +46,8 @@ run = oscillon.RunDir("runs/py"); run.timeseries()["collisions_per_grain"]
 
 * **The same numbers as the command line.** A configuration run from Python writes the same
   checkpoint bytes and counts as `oscillon run` (tests/e2e/python/test_cli_equivalence.py), and
-  `oscillon resume DIR` continues a directory written from Python.
+  `oscillon resume DIR` continues a directory written from Python (`Simulation.resume(DIR)`
+  continues any run directory from Python).
 * **Mid-run changes** (`change`, `set_drive`, `set_material`) follow the rules of stages: they
   take effect at the next cycle boundary, are checked like a run file's keys, keep the drive's
   phase continuous, and split the running stage (`<name>@<cycle>` in config.toml), so the

@@ -118,8 +118,11 @@ std::string change_text(const std::string& key, const py::handle& value) {
 // The Python object: the run, and a Python error waiting to be raised (a KeyboardInterrupt, or an
 // exception of a callback) once the run has stopped at a cycle boundary.
 struct PySimulation {
-  PySimulation(const RunConfig& c, const std::string& dir, bool force, bool quiet) : run(c, dir, force, quiet) {}
-  Simulation run;
+  PySimulation(const RunConfig& c, const std::string& dir, bool force, bool quiet)
+      : owned(std::make_unique<Simulation>(c, dir, force, quiet)), run(*owned) {}
+  explicit PySimulation(std::unique_ptr<Simulation> s) : owned(std::move(s)), run(*owned) {}
+  std::unique_ptr<Simulation> owned;
+  Simulation& run;
   std::optional<py::error_already_set> pending;
   int in_callback = 0;  // > 0 while a callback runs (the engine paused: its state may be read)
 
@@ -464,6 +467,14 @@ PYBIND11_MODULE(_oscillon, m) {
              return std::make_unique<PySimulation>(config, directory.value_or(""), force, quiet);
            }),
            "config"_a, "directory"_a = py::none(), "force"_a = false, "quiet"_a = true)
+      .def_static(
+          "resume",
+          [](const std::string& directory, bool quiet) {
+            return std::make_unique<PySimulation>(Simulation::resume(directory, quiet));
+          },
+          "directory"_a, "quiet"_a = true,
+          "Continues a run directory (written by `oscillon run` or from Python) from its last checkpoint, bit for "
+          "bit as `oscillon resume` does. Callbacks are not saved: add them again.")
       .def(
           "run", [](PySimulation& s, std::optional<std::int64_t> cycles) { s.run_cycles(cycles); },
           "cycles"_a = py::none(),

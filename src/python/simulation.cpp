@@ -4,7 +4,11 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <stdexcept>
+
+#include "io/atomic_file.hpp"
+#include "io/checkpoint.hpp"
 
 #include "io/run_file.hpp"
 #include "output/images.hpp"
@@ -30,6 +34,30 @@ Simulation::Simulation(const RunConfig& config, const std::string& directory, bo
   }
   sim_ = std::make_unique<sim::Simulation>(config_, *engine_);
   rebuild_simulation();
+}
+
+std::unique_ptr<Simulation> Simulation::resume(const std::string& directory, bool quiet) {
+  namespace fs = std::filesystem;
+  const output::RunDirectory d{directory};
+  if (!fs::exists(d.config_toml())) throw std::runtime_error(directory + " is not a run directory (no config.toml)");
+  const std::string toml = io::read_file(d.config_toml());
+  if (!fs::exists(d.checkpoint()))
+    throw std::runtime_error(directory + " has no checkpoint yet: start it again with force=True");
+  const io::Checkpoint ck = io::read_checkpoint(d.checkpoint());
+  if (ck.config_toml != toml)
+    throw std::runtime_error(d.checkpoint() + " belongs to a different configuration than " + d.config_toml());
+  std::unique_ptr<Simulation> s(new Simulation());
+  s->config_ = io::parse_run_file(toml, {}, d.config_toml());
+  s->directory_ = directory;
+  s->quiet_ = quiet;
+  const auto n = static_cast<std::int32_t>(s->config_.stages.size());
+  s->engine_ = std::make_unique<sim::Engine>(
+      io::restore_engine(ck, sim::geometry_of(s->config_.system),
+                         sim::materials_of(s->config_.stages.at(std::min(ck.position.stage, n - 1)).params)));
+  s->log_ = std::make_unique<output::Log>(d.log(), quiet);
+  s->sim_ = std::make_unique<sim::Simulation>(s->config_, *s->engine_, ck.position);
+  s->log(fmt::format("resuming {} at cycle {} of {} (Python)", directory, ck.position.cycle, s->total_cycles()));
+  return s;  // the directory's files are opened by the first run (open_session)
 }
 
 void Simulation::rebuild_simulation() {

@@ -24,6 +24,9 @@ class Simulation {
   // directory "": no files. Otherwise a fresh run directory, refused if it already holds a run
   // unless `force`; `quiet`: no log lines or progress on stderr.
   Simulation(const RunConfig& config, const std::string& directory, bool force, bool quiet);
+  // Continues the run of an existing run directory from its last checkpoint, bit for bit as
+  // `oscillon resume` does (the same checks: a run directory, a checkpoint of its configuration).
+  static std::unique_ptr<Simulation> resume(const std::string& directory, bool quiet);
 
   enum class Outcome { Finished, Paused, Interrupted };
   // Runs `cycles` more cycles (nullopt: to the end; clipped to what is left), completing a
@@ -63,6 +66,7 @@ class Simulation {
   Snapshot snapshot() const;
 
  private:
+  Simulation() = default;
   void check_usable() const;
   void open_session();   // with a directory: the files, observers restored from the checkpoint
   void close_session();

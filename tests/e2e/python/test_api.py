@@ -288,3 +288,19 @@ def test_simulation_error_carries_the_engines_message():
     assert isinstance(err.value, RuntimeError) and "collapse" in str(err.value).lower()
     with pytest.raises(RuntimeError):
         sim.run()                                       # cannot go on
+
+
+def test_resume_from_python_continues_bit_for_bit(tmp_path):
+    d = tmp_path / "run"
+    sim = oscillon.Simulation(tiny_config(), directory=str(d))
+    sim.run(cycles=3)
+    del sim
+    again = oscillon.Simulation.resume(str(d))
+    assert again.cycle == 3 and again.stage.name == "a"
+    again.run()
+    assert again.finished
+    (tmp_path / "run.toml").write_text((d / "config.toml").read_text())
+    cli("run", str(tmp_path / "run.toml"), "-o", str(tmp_path / "ref"), "--quiet")
+    assert read_bytes(d / "checkpoint.bin") == read_bytes(tmp_path / "ref" / "checkpoint.bin")
+    with pytest.raises(RuntimeError):
+        oscillon.Simulation.resume(str(tmp_path / "nothing"))
