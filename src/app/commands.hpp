@@ -18,7 +18,8 @@ struct RunOptions {
 
 int run_command(const RunOptions& o);
 int resume_command(const std::string& dir, bool quiet);
-int check_command(const std::string& run_file, const std::vector<std::string>& overrides);
+// `full`: the complete resolved run file (TOML) instead of the compact summary (app/check.hpp).
+int check_command(const std::string& run_file, const std::vector<std::string>& overrides, bool full);
 
 struct BenchOptions {
   std::vector<std::string> cases;  // empty: all

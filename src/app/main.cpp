@@ -35,9 +35,12 @@ int main(int argc, char** argv) {
 
   std::string check_file;
   std::vector<std::string> check_overrides;
-  auto* check_cmd = cli.add_subcommand("check", "validate a run file and print the resolved configuration");
+  bool check_full = false;
+  auto* check_cmd = cli.add_subcommand("check", "validate a run file and summarise the run: system, drive, materials, "
+                                                "stages and the estimated cost");
   check_cmd->add_option("run_file", check_file, "TOML run file; omitted: the built-in demo");
-  check_cmd->add_option("--set", check_overrides, "override a key (repeatable)");
+  check_cmd->add_option("--set", check_overrides, "override a key (repeatable), as for run");
+  check_cmd->add_flag("--full", check_full, "print the complete resolved run file (TOML) instead of the summary");
 
   BenchOptions bench;
   auto* bench_cmd = cli.add_subcommand("bench", "measure collisions per second on the standard cases");
@@ -72,7 +75,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(cli, argc, argv);
   try {
     if (*resume_cmd) return resume_command(resume_dir, resume_quiet);
-    if (*check_cmd) return check_command(check_file, check_overrides);
+    if (*check_cmd) return check_command(check_file, check_overrides, check_full);
     if (*bench_cmd) return bench_command(bench);
     if (*analyze_cmd) return analyze_command(analyze);
     if (*sweep_cmd) return sweep_command(sweep);

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <filesystem>
 
+#include "app/check.hpp"
 #include "app/commands.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
@@ -36,6 +37,13 @@ void install_signal_handlers() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+}
+
+// The run file with its overrides; no file: the built-in demo (overridden like a file).
+RunConfig read_config(const std::string& run_file, const std::vector<std::string>& overrides,
+                      std::vector<std::string>* warnings) {
+  if (run_file.empty()) return io::parse_run_file(io::to_toml(io::demo_config()), overrides, "built-in demo", warnings);
+  return io::load_run_file(run_file, overrides, warnings);
 }
 
 // Runs the session's stages on `engine` from `pos` until they end or a signal stops them.
@@ -71,25 +79,20 @@ int execute(output::Session& session, sim::Engine& engine, sim::RunPosition pos,
 
 }  // namespace
 
-int check_command(const std::string& run_file, const std::vector<std::string>& overrides) {
+int check_command(const std::string& run_file, const std::vector<std::string>& overrides, bool full) {
   if (!run_file.empty() && fs::is_regular_file(run_file) && sweep::looks_like_sweep_file(io::read_file(run_file)))
     return check_sweep_command(run_file, overrides);
   std::vector<std::string> warnings;
-  const RunConfig c = run_file.empty() ? io::demo_config() : io::load_run_file(run_file, overrides, &warnings);
+  const RunConfig c = read_config(run_file, overrides, &warnings);
   for (const auto& w : warnings) fmt::print(stderr, "warning: {}\n", w);
   (void)output::initial_state(c);  // an impossible initial state is bad input too
-  fmt::print("{}", io::to_toml(c));
+  fmt::print("{}", full ? io::to_toml(c) : run_summary(c, run_file.empty() ? "built-in demo" : run_file));
   return kExitOk;
 }
 
 int run_command(const RunOptions& o) {
   std::vector<std::string> warnings;
-  RunConfig config;
-  if (o.run_file.empty()) {
-    config = io::parse_run_file(io::to_toml(io::demo_config()), o.overrides, "built-in demo", &warnings);
-  } else {
-    config = io::load_run_file(o.run_file, o.overrides, &warnings);
-  }
+  const RunConfig config = read_config(o.run_file, o.overrides, &warnings);
   const Snapshot start = output::initial_state(config);  // refuses impossible states before any output
   const std::string dir = !o.out_dir.empty() ? o.out_dir
                           : o.run_file.empty() ? std::string("runs/demo")

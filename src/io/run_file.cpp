@@ -255,6 +255,11 @@ const std::vector<Key<DriveSpec>>& drive_keys() {
   return keys;
 }
 
+// The keys of the drive's active form ((Gamma, fstar) or (A, f)).
+bool drive_key_active(const DriveSpec& d, const std::string& name) {
+  return d.by_amplitude ? (name == "A" || name == "f") : (name == "Gamma" || name == "fstar");
+}
+
 const std::vector<Key<OutputSpec>>& output_keys() {
   static const std::vector<Key<OutputSpec>> keys = {
       number("strobe_phase", &OutputSpec::strobe_phase, closed_open(0, 1)),
@@ -649,10 +654,28 @@ std::optional<Ramp> read_ramp(const toml::table& stage_table, const std::string&
 
 // ---- stages and the document -------------------------------------------------------------------
 
+// A parameter key of [[stage]] k that only restates the value the stage inherits.
+struct Restated {
+  int stage;
+  std::string section, key;
+};
+
+// True when `value` for section.key is what `p` already holds (a drive key: in the same form).
+bool restates(const Parameters& p, const std::string& section, const std::string& key, const Value& value) {
+  const auto same = [&](const auto& keys, const auto& target) {
+    for (const auto& k : keys)
+      if (k.name == key) return k.get(target) == value;
+    return false;
+  };
+  if (section == "drive") return drive_key_active(p.drive, key) && same(drive_keys(), p.drive);
+  return same(material_keys(), material(p, section));
+}
+
 // Reads [[stage]] k (1-based) and appends its stage (or, with a ramp, its stages) to `out`;
-// `current` holds the parameters it inherits and is updated.
+// `current` holds the parameters it inherits and is updated. The stage's keys that restate
+// `current` are appended to *restated when it is given.
 void read_stage(const toml::node& node, int k, Parameters& current, std::vector<Stage>& out,
-                const Reader& r) {
+                const Reader& r, std::vector<Restated>* restated) {
   const std::string path = fmt::format("stage.{}", k);
   const toml::table* table = node.as_table();
   if (table == nullptr)
@@ -668,6 +691,10 @@ void read_stage(const toml::node& node, int k, Parameters& current, std::vector<
     r.fail(path + ".name", given.at("name").node, fmt::format("{}.name must not be empty", path));
 
   auto tables = read_parameter_tables(*table, path, k, r);
+  if (restated != nullptr)
+    for (const auto& [section, given] : tables)
+      for (const auto& [key, g] : given)
+        if (restates(current, section, key, g.value)) restated->push_back({k, section, key});
   const std::optional<Ramp> ramp = read_ramp(*table, path, k, r);
   if (!ramp) {
     head.params = apply_parameters(current, tables, path, r);
@@ -716,7 +743,7 @@ void read_stage(const toml::node& node, int k, Parameters& current, std::vector<
   }
 }
 
-RunConfig interpret(const toml::table& doc, const Reader& r) {
+RunConfig interpret(const toml::table& doc, const Reader& r, std::vector<Restated>* restated = nullptr) {
   const Assignments top = r.read(doc, "", "at the top level", top_keys(), kTopTables);
   RunConfig config;
   config.system = read_system(doc, r);
@@ -736,7 +763,7 @@ RunConfig interpret(const toml::table& doc, const Reader& r) {
     if (array->empty()) r.fail("stage", stages, "stage is empty: give at least one [[stage]]");
     Parameters current = base;
     for (std::size_t i = 0; i < array->size(); ++i)
-      read_stage(*array->get(i), static_cast<int>(i) + 1, current, config.stages, r);
+      read_stage(*array->get(i), static_cast<int>(i) + 1, current, config.stages, r, restated);
   } else if (top.count("cycles") != 0) {
     Stage run;
     run.name = "run";
@@ -868,6 +895,24 @@ void warn_masked_overrides(const toml::table& doc, const std::vector<Override>& 
   }
 }
 
+// Removes the stage keys that only restate the value the stage inherits (the demo's and many run
+// files' stages write out the top-level drive and materials): they are no change, and must not
+// pin the value against an override of the top-level key. Which keys these are is decided on
+// the file as written, before any override; a file that is not valid on its own is left as it is
+// (its error is reported when it is read with the overrides).
+void drop_restatements(toml::table& doc, const std::string& source_name, const std::string& label) {
+  std::vector<Restated> restated;
+  try {
+    (void)interpret(doc, Reader(source_name, {}, label), &restated);
+  } catch (const ConfigError&) {
+    return;
+  }
+  toml::array* stages = doc.get_as<toml::array>("stage");
+  for (const Restated& r : restated)
+    if (toml::table* section = stages->get(static_cast<std::size_t>(r.stage) - 1)->as_table()->get_as<toml::table>(r.section))
+      section->erase(r.key);
+}
+
 void warn_weak_drive(const RunConfig& config, std::vector<std::string>& warnings) {
   for (std::size_t i = 0; i < config.stages.size(); ++i) {
     const Stage& s = config.stages[i];
@@ -900,11 +945,6 @@ std::string toml_value(const Value& v) {
 
 nlohmann::ordered_json json_value(const Value& v) {
   return std::visit([](const auto& x) { return nlohmann::ordered_json(x); }, v);
-}
-
-// The drive is written in its active form only.
-bool drive_key_active(const DriveSpec& d, const std::string& name) {
-  return d.by_amplitude ? (name == "A" || name == "f") : (name == "Gamma" || name == "fstar");
 }
 
 template <class S>
@@ -966,6 +1006,7 @@ RunConfig parse_run_file(const std::string& toml_text, const std::vector<std::st
     toml::table run = std::move(*node->as_table());
     doc = std::move(run);
   }
+  if (!overrides.empty()) drop_restatements(doc, source_name, options.override_label);
   std::vector<Override> applied;
   std::map<std::string, std::string> origin;
   for (const auto& text : overrides) {

@@ -96,8 +96,13 @@
 // `stage.<k>.` addresses the k-th [[stage]] table of the file, k = 1, 2, ... (before ramps are
 // expanded); k must exist. A missing table on the way is created (grains.mu=0 works without a
 // [grains] section). The value is read as a TOML value (2.5, 4000, true, "text", {..}, [..]);
-// anything that is not a TOML value is taken as a string (walls=xy, law=constant). A top-level
-// parameter that the first stage sets itself has no effect; such an override gives a warning.
+// anything that is not a TOML value is taken as a string (walls=xy, law=constant).
+// A stage key that restates the value the stage inherits (stage 1: the top-level value; the
+// demo's stage writes out every default) is no change: it does not pin the value, so an override
+// of the top-level key reaches that stage (`--set drive.Gamma=2.5` on the demo runs at 2.5).
+// Which keys restate is decided on the file as written, before the overrides. A top-level
+// parameter that the first stage really changes (to another value, by a ramp, or by switching the
+// drive's form) has no effect; such an override gives a warning.
 //
 // Errors throw ConfigError. Its message starts with where the value came from ("<source>:<line>"
 // or "--set <override>"), then names the key by its full dotted path (stage keys as

@@ -673,10 +673,11 @@ TEST(run_file, BadOverridesRefused) {
   error_of("cycles = 1\n", {"--set cycles.x=1", "cycles is not a table (got integer)"}, {"cycles.x=1"});
 }
 
-// An override of a top-level parameter that stage 1 sets itself has no effect and warns.
+// An override of a top-level parameter that stage 1 changes itself has no effect and warns (a
+// stage that only restates the value does not: test_io_run_file_restate.cpp).
 TEST(run_file, MaskedOverrideWarns) {
   std::vector<std::string> warnings;
-  parse("[[stage]]\ncycles = 1\n[stage.drive]\nGamma = 3\n", {"drive.Gamma=2.5", "drive.fstar=0.25"},
+  parse("[[stage]]\ncycles = 1\n[stage.drive]\nGamma = 3.5\n", {"drive.Gamma=2.5", "drive.fstar=0.25"},
         &warnings);
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("--set drive.Gamma=2.5 has no effect"), std::string::npos) << warnings[0];
@@ -933,7 +934,7 @@ TEST(run_file, RunFromATableOfTheDocument) {
     EXPECT_EQ(std::string(e.what()).find("s.toml: axis drive.Gama=2: unknown key 'drive.Gama'"), 0u) << e.what();
   }
   std::vector<std::string> warnings;
-  parse_run_file("[[base.stage]]\ncycles = 1\n[base.stage.drive]\nGamma = 3\n", {"drive.Gamma=2"}, "s.toml",
+  parse_run_file("[[base.stage]]\ncycles = 1\n[base.stage.drive]\nGamma = 3.5\n", {"drive.Gamma=2"}, "s.toml",
                  &warnings, labelled);
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_EQ(warnings[0].find("s.toml: axis drive.Gamma=2 has no effect"), 0u) << warnings[0];
