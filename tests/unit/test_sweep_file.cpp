@@ -196,9 +196,10 @@ TEST(sweep_file, EmptyAndMalformedAxesAreRefused) {
 }
 
 TEST(sweep_file, AxesThatChangeNothingOrRepeatAPointAreRefused) {
-  // Stage 1 sets drive.Gamma itself: the top-level axis would have no effect.
+  // Stage 1 changes drive.Gamma itself: the top-level axis would have no effect (a stage that
+  // only restated the inherited Gamma = 3 would not pin it: test_io_run_file_restate.cpp).
   const std::string masked =
-      "[base.system]\nN = 200\nLx = 10\nLy = 10\n[[base.stage]]\ncycles = 2\n[base.stage.drive]\nGamma = 3\n"
+      "[base.system]\nN = 200\nLx = 10\nLy = 10\n[[base.stage]]\ncycles = 2\n[base.stage.drive]\nGamma = 3.5\n"
       "[axes]\n\"drive.Gamma\" = [2, 4]\n";
   try {
     parse_sweep_file(masked, "s.toml");
