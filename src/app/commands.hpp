@@ -1,7 +1,9 @@
 #pragma once
 // The subcommands of the oscillon command line. Each returns the process exit status:
 //   0 finished, 1 error, 2 bad input (configuration or arguments), 3 stopped by a signal
-//   (a checkpoint was written: `oscillon resume DIR` continues).
+//   (a checkpoint was written: `oscillon resume DIR` continues), 130 a second Ctrl-C during a
+//   run or resume: exited at once, status.json `interrupted`, resume continues from the last
+//   checkpoint.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -56,6 +58,13 @@ int sweep_command(const SweepOptions& o);
 // points and the first point's resolved configuration (called by check_command).
 int check_sweep_command(const std::string& sweep_file, const std::vector<std::string>& overrides);
 
-inline constexpr int kExitOk = 0, kExitError = 1, kExitBadInput = 2, kExitStopped = 3;
+inline constexpr int kExitOk = 0, kExitError = 1, kExitBadInput = 2, kExitStopped = 3, kExitInterrupted = 130;
+
+// The exit statuses as `run --help` and `resume --help` list them.
+inline constexpr const char* kExitStatusHelp =
+    "Exit status: 0 finished; 1 error (the dynamics could not go on, or I/O); 2 bad input (the message names\n"
+    "the key); 3 stopped by Ctrl-C or SIGTERM at a cycle boundary, checkpoint written (continue with\n"
+    "`oscillon resume DIR`); 130 a second Ctrl-C: exited at once, status.json says \"interrupted\", resume\n"
+    "continues from the last checkpoint.";
 
 }  // namespace osc::app

@@ -26,12 +26,14 @@ int main(int argc, char** argv) {
   run_cmd->add_option("-o,--output", run.out_dir, "run directory (default runs/<run file name> or runs/demo)");
   run_cmd->add_flag("-q,--quiet", run.quiet, "no progress or log on the terminal");
   run_cmd->add_flag("--force", run.force, "start over in a directory that already holds a run");
+  run_cmd->footer(kExitStatusHelp);
 
   std::string resume_dir;
   bool resume_quiet = false;
   auto* resume_cmd = cli.add_subcommand("resume", "continue a stopped run from its last checkpoint");
   resume_cmd->add_option("dir", resume_dir, "run directory")->required();
   resume_cmd->add_flag("-q,--quiet", resume_quiet, "no progress or log on the terminal");
+  resume_cmd->footer(kExitStatusHelp);
 
   std::string check_file;
   std::vector<std::string> check_overrides;

@@ -1,8 +1,11 @@
 // oscillon run / resume / check: a run directory from a run file (output/run_directory.hpp wires
 // its observers), signals turned into a clean checkpointed stop.
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <csignal>
 #include <filesystem>
@@ -24,11 +27,63 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// status.json as a second SIGINT leaves it: the handler exits at once, so the text is prepared
+// beforehand (with every `running` status) into one of two buffers, and the handler only calls
+// open, write, fsync, close and rename, which are async-signal-safe. The buffer the handler may
+// read is never the one being prepared.
+class InterruptNote {
+ public:
+  void prepare(const std::string& status_path, const std::string& text) {
+    const int next = current_.load() == 0 ? 1 : 0;
+    Buffer& b = buffers_[static_cast<std::size_t>(next)];
+    const std::string tmp = status_path + ".interrupted.tmp";
+    if (tmp.size() >= sizeof b.tmp || text.size() > sizeof b.text) return;  // keeps the previous note
+    std::copy(status_path.begin(), status_path.end(), b.path);
+    b.path[status_path.size()] = '\0';
+    std::copy(tmp.begin(), tmp.end(), b.tmp);
+    b.tmp[tmp.size()] = '\0';
+    std::copy(text.begin(), text.end(), b.text);
+    b.length = text.size();
+    current_.store(next);
+  }
+  void write() const noexcept {  // in the signal handler
+    const int k = current_.load();
+    if (k < 0) return;
+    const Buffer& b = buffers_[static_cast<std::size_t>(k)];
+    const int fd = ::open(b.tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) return;
+    std::size_t done = 0;
+    while (done < b.length) {
+      const ssize_t n = ::write(fd, b.text + done, b.length - done);
+      if (n <= 0) break;
+      done += static_cast<std::size_t>(n);
+    }
+    ::fsync(fd);
+    ::close(fd);
+    if (done == b.length) ::rename(b.tmp, b.path);
+  }
+
+ private:
+  struct Buffer {
+    char path[4096];
+    char tmp[4096];
+    char text[512];
+    std::size_t length = 0;
+  };
+  std::array<Buffer, 2> buffers_{};
+  std::atomic<int> current_{-1};
+};
+
 // SIGINT / SIGTERM: the first asks for a stop at the next cycle boundary (a checkpoint is
-// written); a second SIGINT exits at once.
+// written, exit status 3); a second SIGINT exits at once with status 130 (128 + SIGINT), leaving
+// status.json `interrupted`: `oscillon resume` continues from the last checkpoint.
 std::atomic<int> g_stop_signal{0};
+InterruptNote g_interrupt_note;
 extern "C" void on_signal(int sig) {
-  if (g_stop_signal.load() != 0 && sig == SIGINT) _exit(130);
+  if (g_stop_signal.load() != 0 && sig == SIGINT) {
+    g_interrupt_note.write();
+    _exit(kExitInterrupted);
+  }
   g_stop_signal.store(sig);
 }
 void install_signal_handlers() {
@@ -51,6 +106,9 @@ int execute(output::Session& session, sim::Engine& engine, sim::RunPosition pos,
   const output::RunDirectory& dir = session.dir;
   sim::Simulation sim(session.config, engine, pos);
   for (auto& o : session.observers) sim.add_observer(o.get());
+  session.on_running = [&dir](const sim::RunPosition& p, double wall_s) {
+    g_interrupt_note.prepare(dir.status(), output::status_json("interrupted", p, wall_s));
+  };
   session.status("running", pos);
   install_signal_handlers();
   sim::Simulation::Outcome outcome;

@@ -10,7 +10,8 @@ namespace osc::output {
 ProgressReporter::ProgressReporter(std::int64_t total_cycles, double interval_seconds, bool quiet,
                                    std::FILE* out)
     : total_(total_cycles), interval_(interval_seconds), quiet_(quiet),
-      tty_(isatty(fileno(out)) != 0), out_(out), start_(Clock::now()), last_print_(start_) {}
+      tty_(isatty(fileno(out)) != 0), out_(out), session_start_(Clock::now()), start_(session_start_),
+      last_print_(start_) {}
 
 void ProgressReporter::on_cycle_end(const sim::Engine& e, const sim::Context& ctx) {
   if (quiet_) return;
@@ -42,10 +43,13 @@ void ProgressReporter::print(const sim::Engine& e, const sim::Context& ctx, bool
   const double eta = cycle_rate > 0 ? static_cast<double>(total_ - done) / cycle_rate : 0.0;
   const auto stage = std::min<std::int64_t>(ctx.position.stage + 1,
                                             static_cast<std::int64_t>(ctx.config.stages.size()));
-  const std::string line = fmt::format(
-      "stage {} '{}' | cycle {}/{} | t = {:.1f} | {:.3g} collisions/s | ETA {}",
-      stage, ctx.stage.name, done, total_, e.time(), wall > 0 ? collisions / wall : 0.0,
-      final ? std::string("done") : cycle_rate > 0 ? fmt::format("{:.0f} s", eta) : std::string("-"));
+  // The last field: the time still to go while running; at the end, how the session ended.
+  const double session = std::chrono::duration<double>(Clock::now() - session_start_).count();
+  const std::string last = !final              ? (cycle_rate > 0 ? fmt::format("ETA {:.0f} s", eta) : std::string("ETA -"))
+                           : done >= total_    ? fmt::format("finished in {:.0f} s", session)
+                                               : fmt::format("stopped after {:.0f} s", session);
+  const std::string line = fmt::format("stage {} '{}' | cycle {}/{} | t = {:.1f} | {:.3g} collisions/s | {}", stage,
+                                       ctx.stage.name, done, total_, e.time(), wall > 0 ? collisions / wall : 0.0, last);
   if (tty_) fmt::print(out_, "\r\033[K{}", line);
   else fmt::print(out_, "{}\n", line);
   std::fflush(out_);

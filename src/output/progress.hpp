@@ -1,6 +1,7 @@
 #pragma once
 // Progress of a long run: on a terminal a live line (stage, cycle/total, simulated time,
-// collisions/s, ETA) rewritten in place; elsewhere one line every `interval` seconds.
+// collisions/s, ETA) rewritten in place; elsewhere one line every `interval` seconds. The last
+// line ends "finished in 41 s" or "stopped after 12 s" (this session's wall-clock time).
 #include <chrono>
 #include <cstdio>
 #include <cstdint>
@@ -22,7 +23,8 @@ class ProgressReporter : public sim::Observer {
   double interval_;
   bool quiet_, tty_;
   std::FILE* out_;
-  Clock::time_point start_, last_print_;
+  Clock::time_point session_start_;      // when this session's reporter was made
+  Clock::time_point start_, last_print_;  // start_: the first completed cycle (rates count from it)
   std::uint64_t start_collisions_ = 0;  // at the first completed cycle of this session
   std::int64_t start_cycle_ = -1;
 };

@@ -28,10 +28,14 @@ void Log::operator()(const std::string& msg) {
   if (!quiet_) fmt::print(stderr, "{}\n", msg);
 }
 
-void write_status(const RunDirectory& d, const std::string& state, const sim::RunPosition& p, double wall_s) {
+std::string status_json(const std::string& state, const sim::RunPosition& p, double wall_s) {
   nlohmann::json j{{"state", state}, {"stage", p.stage}, {"cycle", p.cycle},
                    {"wall_s", std::round(wall_s * 1000.0) / 1000.0}};
-  io::atomic_write_file(d.status(), j.dump(2) + "\n");
+  return j.dump(2) + "\n";
+}
+
+void write_status(const RunDirectory& d, const std::string& state, const sim::RunPosition& p, double wall_s) {
+  io::atomic_write_file(d.status(), status_json(state, p, wall_s));
 }
 
 double previous_wall_seconds(const RunDirectory& d) {

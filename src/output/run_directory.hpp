@@ -5,6 +5,7 @@
 // Python module.
 #include <chrono>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -42,7 +43,9 @@ class Log {
   bool quiet_;
 };
 
-// wall_s: seconds of wall-clock time the run has computed, summed over its sessions.
+// status.json's text; wall_s: seconds of wall-clock time the run has computed, summed over its
+// sessions.
+std::string status_json(const std::string& state, const sim::RunPosition& p, double wall_s);
 void write_status(const RunDirectory& d, const std::string& state, const sim::RunPosition& p, double wall_s);
 
 // The wall_s of the run's status.json (0 when there is none).
@@ -72,8 +75,13 @@ struct Session {
   double wall_seconds() const {
     return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   }
+  // Called after every `running` status (the session's start and each checkpoint): app/run.cpp
+  // prepares there what a second Ctrl-C leaves in status.json.
+  std::function<void(const sim::RunPosition&, double wall_s)> on_running;
   void status(const std::string& state, const sim::RunPosition& p) const {
-    write_status(dir, state, p, wall_seconds());
+    const double wall = wall_seconds();
+    write_status(dir, state, p, wall);
+    if (state == "running" && on_running) on_running(p, wall);
   }
 
   Session(const std::string& d, RunConfig c, std::string toml, bool fresh, bool quiet, double wall_before_s = 0.0);

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# A second Ctrl-C (SIGINT) during a run exits at once with status 130 (128 + SIGINT) and leaves
+# status.json "interrupted" (it used to leave "running"); `oscillon resume` continues from the
+# last checkpoint and finishes. Reference: src/app/commands.hpp (exit statuses), docs/outputs.md
+# (status.json).
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+e2e_init test_double_interrupt "$@"
+
+# The demo's layer (a cycle takes ~0.7 s on one core), a checkpoint every cycle.
+"$OSC" run -o "$work/d" --quiet --set stage.1.cycles=6 --set output.checkpoint_every=1 --set output.gsd_every=0 &
+pid=$!
+for _ in $(seq 600); do  # wait for the first checkpoint (at most 60 s)
+  [ -f "$work/d/checkpoint.bin" ] && break
+  sleep 0.1
+done
+[ -f "$work/d/checkpoint.bin" ] || die "no checkpoint after 60 s"
+kill -INT "$pid"
+sleep 0.1  # two signals sent at once would merge into one (standard signals are not queued)
+kill -INT "$pid"
+wait "$pid"
+rc=$?
+[ "$rc" -eq 130 ] && pass "a second SIGINT exits with status 130" || fail "exit status $rc (expected 130)"
+state=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["state"])' "$work/d/status.json" 2>&1)
+[ "$state" = interrupted ] && pass "status.json says interrupted" || fail "status.json state: $state"
+ls "$work/d"/*.tmp > /dev/null 2>&1 && fail "a temporary file was left: $(ls "$work/d")" || pass "no temporary file left"
+
+"$OSC" resume "$work/d" --quiet
+rc=$?
+state=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["state"])' "$work/d/status.json" 2>&1)
+[ "$rc" -eq 0 ] && [ "$state" = finished ] && pass "resume continues from the last checkpoint and finishes" \
+  || fail "resume: exit status $rc, state $state"
+
+"$OSC" run --help | grep -q "130 a second Ctrl-C" && pass "run --help lists the exit statuses, 130 included" \
+  || fail "run --help: $("$OSC" run --help | tail -5)"
+e2e_finish
