@@ -4,9 +4,14 @@ Moon, Swift & Swinney, PRE 69, 031301 (2004).
 
     /usr/bin/python3 python/plot_run.py RUN_DIR [--out RUN_DIR/images] [--frames 10]
 
-Writes (PNG, into --out; the C++ code's own spacetime.png / column_density.png are left alone):
+Writes (PNG, into --out; the C++ code's raw data images spacetime_raw.png /
+column_density_raw.png are left alone):
   fig2_spacetime.png        strobed y-averaged column density, x across, cycles down, white =
-                            more grains, stage boundaries dashed (paper Fig. 2)
+                            more grains, stage boundaries dashed (paper Fig. 2); a run strobed
+                            every cycle is shown every second cycle, the paper's f/2 strobe
+  f2_response.png           three consecutive cycles' profiles and the last 24 cycles every
+                            cycle: the f/2 pattern inverts from one cycle to the next (only for
+                            runs strobed every cycle, output.strobe_every = 1, as the demo)
   fig3_column_density.png   column density of the last strobed frame (Figs. 3-4)
   amplitude.png             amplitude (and wavelength) of the most intense Fourier mode of the
                             envelope per strobed frame, stage boundaries marked
@@ -102,12 +107,24 @@ def save(fig, path: str, written: List[str]) -> None:
 
 
 # --- (a) space-time diagram ------------------------------------------------------------------
+def f2_strobe(st: StrobeFrames, every: int):
+    """The frames of the paper's f/2 strobe (every second cycle) and their spacing in cycles:
+    every second frame of a run strobed every cycle, else all frames."""
+    idx = np.arange(len(st))
+    if every == 1:
+        cyc = st["cycle"].astype(np.int64)
+        idx = np.flatnonzero((cyc - cyc[0]) % 2 == 0)
+        every = 2
+    return idx, every
+
+
 def plot_spacetime(st: StrobeFrames, stages, Lx: float, every: int, out: str, written) -> None:
     if st is None or st.profile is None or len(st) == 0:
         note("no strobed profiles: space-time diagram skipped")
         return
-    prof = st.profile
-    cyc = st["cycle"]
+    idx, every = f2_strobe(st, every)
+    prof = st.profile[idx]
+    cyc = st["cycle"][idx]
     nx = prof.shape[1]
     lo, hi = np.percentile(prof, [1, 99])
     if hi <= lo:
@@ -126,6 +143,51 @@ def plot_spacetime(st: StrobeFrames, stages, Lx: float, every: int, out: str, wr
     cb.set_label("grains per cell (white = more grains)")
     fig.tight_layout()
     save(fig, os.path.join(out, "fig2_spacetime.png"), written)
+
+
+# --- (a') the f/2 response: consecutive cycles -----------------------------------------------
+F2_CYCLES = 24  # cycles shown in the every-cycle space-time panel
+
+
+def plot_f2_response(st: StrobeFrames, Lx: float, every: int, out: str, written) -> None:
+    """The y-averaged column density at three consecutive cycles n-2, n-1, n, and the last
+    F2_CYCLES cycles as a space-time diagram: an f/2 pattern (period 2T) is inverted from one
+    cycle to the next and back after two (paper Sec. I: the layer responds at half the drive
+    frequency). Needs frames every cycle (output.strobe_every = 1, as the demo)."""
+    if st is None or st.profile is None or every != 1 or len(st) < 3:
+        note("f2_response.png needs strobed frames every cycle (output.strobe_every = 1, as the "
+             "demo): skipped")
+        return
+    cyc = st["cycle"].astype(np.int64)
+    if not (cyc[-1] - cyc[-2] == 1 and cyc[-2] - cyc[-3] == 1):
+        note("f2_response.png: the last three frames are not consecutive cycles: skipped")
+        return
+    prof = st.profile
+    nx = prof.shape[1]
+    x = (np.arange(nx) + 0.5) * Lx / nx
+    first = max(0, len(st) - F2_CYCLES)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.6), gridspec_kw={"width_ratios": [3, 2]})
+    for k, (style, color) in zip((-3, -2, -1), (("-", "0.55"), ("-", "C3"), ("--", "k"))):
+        a1.plot(x, prof[k], style, color=color, lw=1.3, label=f"cycle {int(cyc[k])}")
+    a1.set_xlim(0, Lx)
+    a1.set_xlabel(r"$x\ /\ \sigma$")
+    a1.set_ylabel("y-averaged column density / grains per cell")
+    a1.legend(fontsize=8, loc="upper right")
+    c = np.corrcoef(prof[-1], prof[-2])[0, 1], np.corrcoef(prof[-1], prof[-3])[0, 1]
+    a1.set_title(f"three consecutive cycles at phase {st['phase'][-1]/(2*math.pi):.2f}: correlation "
+                 f"{c[0]:+.2f} with the cycle before, {c[1]:+.2f} with two before", fontsize=9)
+    lo, hi = np.percentile(prof[first:], [1, 99])
+    im = a2.imshow(prof[first:], cmap="gray", vmin=lo, vmax=max(hi, lo + 1e-9), aspect="auto",
+                   interpolation="nearest", extent=[0, Lx, cyc[-1] + 1, cyc[first]])
+    a2.set_xlabel(r"$x\ /\ \sigma$")
+    a2.set_ylabel(r"$t\ /\ T$  (drive cycles), every cycle")
+    a2.set_title("every cycle: the pattern alternates (a checkerboard in time)", fontsize=9)
+    cb = fig.colorbar(im, ax=a2, fraction=0.05, pad=0.03)
+    cb.set_label("grains per cell (white = more grains)")
+    fig.suptitle("f/2 response: the standing wave repeats every second drive cycle, inverted in between",
+                 fontsize=10)
+    fig.tight_layout()
+    save(fig, os.path.join(out, "f2_response.png"), written)
 
 
 # --- (b) column density of the last frame ----------------------------------------------------
@@ -254,6 +316,10 @@ def plot_hydro(hydro, stage_by_name, out: str, written) -> None:
             t.tick_params(labelsize=7, colors="C3")
         for ax in axes[:, 0]:
             ax.set_ylabel(r"$\nu$ (solid)")
+        for row in range(nrow):  # the right-hand axis of the row's last panel in use
+            used = [k for k in range(ncol) if row * ncol + k < len(phases)]
+            twins[row * ncol + used[-1]].set_ylabel(r"$T_g\ /\ (g\sigma/50)$ (dashed)",
+                                                    color="C3", fontsize=8)
         for ax in axes[-1, :]:
             ax.set_xlabel(r"$z\ /\ \sigma$ above the plate's lowest point")
         cond = f", Gamma = {s.Gamma:.3g}, f* = {s.fstar:.3g}" if s else ""
@@ -417,6 +483,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     hydro = run.hydro()
     written: List[str] = []
     plot_spacetime(st, stages, Lx, every, out, written)
+    plot_f2_response(st, Lx, every, out, written)
     plot_column_density(st, stages, Lx, Ly, out, written)
     plot_amplitude(st, stages, out, written)
     plot_timeseries(ts, stages, N, gravity, out, written)

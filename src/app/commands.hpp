@@ -58,6 +58,16 @@ int sweep_command(const SweepOptions& o);
 // points and the first point's resolved configuration (called by check_command).
 int check_sweep_command(const std::string& sweep_file, const std::vector<std::string>& overrides);
 
+// oscillon movie DIR [--fps F] [-o OUT] [--no-side]: DIR/movie.mp4 (strobed column density, top
+// view) and, for a quasi-2D box, DIR/movie_side.mp4 (grains, x-z) by python/movie.py and ffmpeg.
+struct MovieOptions {
+  std::string dir;
+  double fps = 10.0;     // frames per second
+  std::string out_dir;   // empty: DIR
+  bool no_side = false;  // no side view even for a quasi-2D box
+};
+int movie_command(const MovieOptions& o);
+
 inline constexpr int kExitOk = 0, kExitError = 1, kExitBadInput = 2, kExitStopped = 3, kExitInterrupted = 130;
 
 // The exit statuses as `run --help` and `resume --help` list them.

@@ -58,6 +58,17 @@ int main(int argc, char** argv) {
   analyze_cmd->add_option("--every", analyze.every, "analyse every N-th trajectory frame (default 1)")
       ->check(CLI::PositiveNumber);
 
+  MovieOptions movie;
+  auto* movie_cmd = cli.add_subcommand(
+      "movie", "make movies of a run: DIR/movie.mp4, the strobed column density from above with time stamps and a "
+               "colour bar, and for a quasi-2D box (Ly <= 20) DIR/movie_side.mp4, the grains from the side (x-z) "
+               "from trajectory.gsd (matplotlib and ffmpeg)");
+  movie_cmd->add_option("dir", movie.dir, "run directory")->required();
+  movie_cmd->add_option("--fps", movie.fps, "frames per second (default 10; a frame is 2 drive cycles)")
+      ->check(CLI::PositiveNumber);
+  movie_cmd->add_option("-o,--output", movie.out_dir, "where the MP4 files go (default DIR)");
+  movie_cmd->add_flag("--no-side", movie.no_side, "no side view, even for a quasi-2D box");
+
   SweepOptions sweep;
   auto* sweep_cmd = cli.add_subcommand(
       "sweep", "run a parameter sweep: a base run and axes, one run directory per point, a summary table and "
@@ -81,6 +92,7 @@ int main(int argc, char** argv) {
     if (*bench_cmd) return bench_command(bench);
     if (*analyze_cmd) return analyze_command(analyze);
     if (*sweep_cmd) return sweep_command(sweep);
+    if (*movie_cmd) return movie_command(movie);
     if (*run_cmd) return run_command(run);  // without a file: the built-in demo
     fmt::print("{}", cli.help());
     return kExitOk;

@@ -52,6 +52,7 @@
 #endif
 
 #include "app/commands.hpp"
+#include "app/python_tools.hpp"
 #include "io/atomic_file.hpp"
 #include "io/run_file.hpp"
 #include "sweep/summary.hpp"
@@ -774,28 +775,11 @@ void prepare_directory(const Sweep& sweep, const SweepDirectory& dir) {
   sweep::write_if_changed(dir.points_csv(), sweep::points_csv(sweep));
 }
 
-std::string find_plot_script() {
-  std::vector<fs::path> candidates;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    candidates.push_back(exe.parent_path() / "../python/plot_sweep.py");
-    candidates.push_back(exe.parent_path() / "../share/oscillon/python/plot_sweep.py");
-  }
-#ifdef OSC_SOURCE_DIR
-  candidates.push_back(fs::path(OSC_SOURCE_DIR) / "python/plot_sweep.py");
-#endif
-  for (const auto& c : candidates)
-    if (fs::exists(c, ec)) return fs::weakly_canonical(c, ec).string();
-  return {};
-}
-
 // phase-diagram.png and wavelength.png by python/plot_sweep.py (Debian's /usr/bin/python3, or
 // $OSCILLON_PYTHON); output in logs/plot.log. Failure is reported, not fatal.
 void make_plots(const SweepDirectory& dir, Reporter& report) {
-  const std::string script = find_plot_script();
-  const char* env_python = std::getenv("OSCILLON_PYTHON");
-  const std::string python = env_python != nullptr && *env_python ? env_python : "/usr/bin/python3";
+  const std::string script = find_python_script("plot_sweep.py");
+  const std::string python = python_interpreter();
   if (script.empty() || !fs::exists(python)) {
     report(fmt::format("pictures: not made ({} not found); make them with: /usr/bin/python3 python/plot_sweep.py {}",
                        script.empty() ? "python/plot_sweep.py" : python, dir.dir));

@@ -1082,6 +1082,10 @@ RunConfig demo_config() {
   pattern.cycles = 60;
   pattern.params = p;
   c.stages = {pattern};
+  // Strobed frames every cycle, not every second: consecutive frames show the f/2 response (the
+  // pattern inverted from one cycle to the next; python/plot_run.py's f2_response.png); the
+  // paper's f/2 strobe is every second of them (fig2_spacetime.png, the movie).
+  c.output.strobe_every = 1;
   return c;
 }
 

@@ -165,7 +165,8 @@ Parameters change_parameters(const Parameters& current, const std::vector<std::s
 
 // The built-in demo: the paper's quasi-2D frictional layer (Sec. II, Fig. 2 before t = 0):
 // 8900 grains in a 200 x 10 box, periodic in x and y, e0 = 0.7, beta0 = 0.35, mu = 0.5 for
-// grains and plate, Gamma = 3.0, f* = 0.3, one stage "pattern" of 60 cycles.
+// grains and plate, Gamma = 3.0, f* = 0.3, one stage "pattern" of 60 cycles; strobed frames
+// every cycle (output.strobe_every = 1), so that the f/2 response shows.
 RunConfig demo_config();
 
 // The resolved configuration as a run file: [system], [output] and every stage written out as a

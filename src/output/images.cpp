@@ -23,7 +23,7 @@ std::vector<std::string> write_images(const std::string& results_h5, const std::
     for (int r = 0; r < rows * sy; ++r)
       for (int c = 0; c < cols * sx; ++c)
         big[static_cast<std::size_t>(r) * cols * sx + c] = profile[static_cast<std::size_t>(r / sy) * cols + c / sx];
-    const std::string p = image_dir + "/spacetime.png";
+    const std::string p = image_dir + "/spacetime_raw.png";
     io::write_png_gray(p, cols * sx, rows * sy, big, 0, 0);
     written.push_back(p);
   }
@@ -39,7 +39,7 @@ std::vector<std::string> write_images(const std::string& results_h5, const std::
         for (int x = 0; x < nx * s; ++x)
           big[static_cast<std::size_t>(ny * s - 1 - y) * nx * s + x] =  // y up, as in a plot
               last[static_cast<std::size_t>(y / s) * nx + x / s];
-      const std::string p = image_dir + "/column_density.png";
+      const std::string p = image_dir + "/column_density_raw.png";
       io::write_png_gray(p, nx * s, ny * s, big, 0, 0);
       written.push_back(p);
     }

@@ -858,6 +858,7 @@ TEST(run_file, DemoConfigIsThePapersQuasi2DLayer) {
   EXPECT_FALSE(s.params.drive.by_amplitude);
   EXPECT_EQ(s.params.drive.Gamma, 3.0);
   EXPECT_EQ(s.params.drive.fstar, 0.3);
+  EXPECT_EQ(c.output.strobe_every, 1);  // consecutive cycles: the f/2 response shows
 }
 
 // load_run_file reads a file (naming it in messages) and names a missing path.
