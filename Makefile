@@ -1,5 +1,5 @@
 # oscillon — the two commands a fresh Debian 12 machine needs:
-#   make demo   install dependencies, build (Release), run the demo, show where the pictures are
+#   make demo   install dependencies, build (Release), run the demo, make its pictures and movies
 #   make test   install dependencies, build, run the whole test suite under ctest
 # (make install: the binary and the Python module `oscillon` for /usr/bin/python3)
 BUILD ?= build
@@ -18,8 +18,11 @@ build: deps
 demo: build
 	$(BUILD)/oscillon run -o runs/demo --force
 	$(PY) python/plot_run.py runs/demo
+	$(BUILD)/oscillon movie runs/demo
 	@echo
-	@echo "Demo finished. Pictures: runs/demo/images/ (spacetime.png is the f/2 pattern forming)"
+	@echo "Demo finished. Open first: runs/demo/images/fig2_spacetime.png (the f/2 standing wave forming)."
+	@echo "Then runs/demo/images/f2_response.png (the pattern inverts every cycle) and the movies"
+	@echo "runs/demo/movie.mp4 (from above) and runs/demo/movie_side.mp4 (from the side)."
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

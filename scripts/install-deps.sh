@@ -8,6 +8,7 @@ packages=(
   openmpi-bin libopenmpi-dev
   python3 python3-dev python3-numpy python3-matplotlib python3-h5py python3-gsd
   python3-pybind11 python3-pytest
+  ffmpeg
 )
 missing=()
 for p in "${packages[@]}"; do
