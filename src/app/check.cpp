@@ -185,9 +185,9 @@ std::string run_summary(const RunConfig& config, const std::string& source) {
     out += fmt::format("sidewalls  {}\n", same(first.sidewalls, first.grains) ? std::string("as grains")
                                                                               : material_text(first.sidewalls));
   const OutputSpec& o = config.output;
-  out += fmt::format("output     strobed frames every {} cycle{} at phase {}; particle snapshots {}; checkpoint every "
+  out += fmt::format("output     strobed frames every {} at phase {}; particle snapshots {}; checkpoint every "
                      "{} cycles\n",
-                     o.strobe_every, o.strobe_every == 1 ? "" : "s", o.strobe_phase,
+                     o.strobe_every == 1 ? std::string("cycle") : fmt::format("{} cycles", o.strobe_every), o.strobe_phase,
                      o.gsd_every > 0 ? fmt::format("every {} cycles", o.gsd_every) : std::string("none"),
                      o.checkpoint_every);
 
@@ -207,8 +207,12 @@ std::string run_summary(const RunConfig& config, const std::string& source) {
   }
 
   const CostEstimate cost = estimate_cost(config);
-  out += fmt::format("cost       about {} collisions, {:.2g} core-hours on one core of this project's machine\n",
-                     short_number(cost.collisions), cost.core_seconds / 3600.0);
+  const double t = cost.core_seconds;
+  const std::string readable = t < 120.0    ? fmt::format(" ({:.0f} s)", t)
+                               : t < 7200.0 ? fmt::format(" ({:.0f} min)", t / 60.0)
+                                            : std::string();
+  out += fmt::format("cost       about {} collisions, {:.2g} core-hours{} on one core of this project's machine\n",
+                     short_number(cost.collisions), t / 3600.0, readable);
   out += fmt::format("           (calibration: the measured run{} of paper/REPORT.md nearest in H, f*, N and friction,\n"
                      "           {};\n"
                      "           a guide to within a factor of 2-3: Gamma, the restitution and the host's load change it)\n",

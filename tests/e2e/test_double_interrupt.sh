@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A second Ctrl-C (SIGINT) during a run exits at once with status 130 (128 + SIGINT) and leaves
 # status.json "interrupted" (it used to leave "running"); `oscillon resume` continues from the
-# last checkpoint and finishes. Reference: src/app/commands.hpp (exit statuses), docs/outputs.md
+# last checkpoint and finishes. The last progress line reads "finished in N s"; run --help lists
+# the exit statuses. Reference: src/app/commands.hpp (exit statuses), docs/outputs.md
 # (status.json).
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 e2e_init test_double_interrupt "$@"
@@ -29,6 +30,13 @@ rc=$?
 state=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["state"])' "$work/d/status.json" 2>&1)
 [ "$rc" -eq 0 ] && [ "$state" = finished ] && pass "resume continues from the last checkpoint and finishes" \
   || fail "resume: exit status $rc, state $state"
+
+# The last progress line says how the session ended (it used to end "ETA done").
+"$OSC" run -o "$work/p" --force --set system.N=300 --set system.Lx=12 --set system.Ly=12 --set stage.1.cycles=3 \
+  --set output.gsd_every=0 2> "$work/p.err" > /dev/null
+last=$(grep "collisions/s" "$work/p.err" | tail -1)
+grep -Eq "cycle 3/3 .*\| finished in [0-9]+ s$" <<<"$last" && ! grep -q "ETA done" "$work/p.err" \
+  && pass "the last progress line: ...| finished in N s" || fail "last progress line: $last"
 
 "$OSC" run --help | grep -q "130 a second Ctrl-C" && pass "run --help lists the exit statuses, 130 included" \
   || fail "run --help: $("$OSC" run --help | tail -5)"
