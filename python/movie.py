@@ -91,14 +91,27 @@ class Encoder:
     def add(self, fig) -> None:
         fig.canvas.draw()
         rgba = np.asarray(fig.canvas.buffer_rgba())
-        self.proc.stdin.write(np.ascontiguousarray(rgba[:, :, :3]).tobytes())
+        try:
+            self.proc.stdin.write(np.ascontiguousarray(rgba[:, :, :3]).tobytes())
+        except BrokenPipeError:
+            self.abort()
+            raise RuntimeError(f"ffmpeg stopped reading frames (exit status {self.proc.returncode})")
         self.frames += 1
 
     def close(self) -> None:
         self.proc.stdin.close()
         if self.proc.wait() != 0:
+            self.abort()
             raise RuntimeError(f"ffmpeg failed (exit status {self.proc.returncode}) writing {self.tmp}")
         os.replace(self.tmp, self.path)
+
+    def abort(self) -> None:
+        """Stops ffmpeg and removes the temporary file (an error or Ctrl-C on the way)."""
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+        if os.path.exists(self.tmp):
+            os.remove(self.tmp)
 
 
 def stage_name(stages, cycle: float) -> str:
@@ -142,15 +155,19 @@ def top_view(run: RunDir, out: str, fps: float) -> str:
     path = os.path.join(out, "movie.mp4")
     enc = Encoder(path, int(round(w * DPI)), int(round(h * DPI)), fps)
     progress = Progress("movie.mp4 (top view)", len(idx))
-    for k, i in enumerate(idx, 1):
-        im.set_data(cd[i])
-        title.set_text(f"column density, strobed every {every} cycles at phase "
-                       f"{st['phase'][i] / (2 * math.pi):.2f}:  t = {st['time'][i]:.1f} "
-                       f"$\\sqrt{{\\sigma/g}}$, cycle {int(cyc[i])} (stage {stage_name(stages, cyc[i])!r})")
-        enc.add(fig)
-        progress(k)
-    progress.done()
-    enc.close()
+    try:
+        for k, i in enumerate(idx, 1):
+            im.set_data(cd[i])
+            title.set_text(f"column density, strobed every {every} cycles at phase "
+                           f"{st['phase'][i] / (2 * math.pi):.2f}:  t = {st['time'][i]:.1f} "
+                           f"$\\sqrt{{\\sigma/g}}$, cycle {int(cyc[i])} (stage {stage_name(stages, cyc[i])!r})")
+            enc.add(fig)
+            progress(k)
+        progress.done()
+        enc.close()
+    except BaseException:
+        enc.abort()
+        raise
     plt.close(fig)
     return f"{path} ({enc.frames} frames, {int(round(w * DPI))}x{int(round(h * DPI))}, {fps:g} frames/s)"
 
@@ -199,31 +216,35 @@ def side_view(run: RunDir, out: str, fps: float) -> Optional[str]:
         px_w, px_h = int(round(w * DPI)), int(round(h * DPI))
         enc = Encoder(path, px_w, px_h, fps)
         progress = Progress("movie_side.mp4 (side view)", n)
-        for k, fr in enumerate(traj, 1):
-            box = fr.configuration.box
-            p = np.asarray(fr.particles.position, dtype=float)
-            d = np.asarray(fr.particles.diameter, dtype=float) if fr.particles.N else np.zeros(0)
-            x = p[:, 0] + box[0] / 2
-            y = p[:, 1] + box[1] / 2
-            z = p[:, 2] + float(fr.log["z_offset"][0])
-            order = np.argsort(-y)  # the nearest grains (small y) drawn last, in front
-            if grains is not None:
-                grains.remove()
-            grains = EllipseCollection(d[order], d[order], np.zeros(len(order)), units="xy",
-                                       offsets=np.column_stack([x[order], z[order]]),
-                                       offset_transform=ax.transData, cmap="viridis", norm=norm,
-                                       linewidths=0)
-            grains.set_array(y[order])
-            ax.add_collection(grains)
-            plate.remove()
-            plate = ax.axhspan(zmin, float(fr.log["plate_z"][0]), color="0.6", lw=0)
-            t, cycle = float(fr.log["time"][0]), float(fr.log["cycle"][0])
-            title.set_text(f"grains seen from the side (x-z), the plate grey:  t = {t:.1f} "
-                           f"$\\sqrt{{\\sigma/g}}$, cycle {int(cycle)} (stage {stage_name(stages, cycle)!r})")
-            enc.add(fig)
-            progress(k)
-        progress.done()
-        enc.close()
+        try:
+            for k, fr in enumerate(traj, 1):
+                box = fr.configuration.box
+                p = np.asarray(fr.particles.position, dtype=float)
+                d = np.asarray(fr.particles.diameter, dtype=float) if fr.particles.N else np.zeros(0)
+                x = p[:, 0] + box[0] / 2
+                y = p[:, 1] + box[1] / 2
+                z = p[:, 2] + float(fr.log["z_offset"][0])
+                order = np.argsort(-y)  # the nearest grains (small y) drawn last, in front
+                if grains is not None:
+                    grains.remove()
+                grains = EllipseCollection(d[order], d[order], np.zeros(len(order)), units="xy",
+                                           offsets=np.column_stack([x[order], z[order]]),
+                                           offset_transform=ax.transData, cmap="viridis", norm=norm,
+                                           linewidths=0)
+                grains.set_array(y[order])
+                ax.add_collection(grains)
+                plate.remove()
+                plate = ax.axhspan(zmin, float(fr.log["plate_z"][0]), color="0.6", lw=0)
+                t, cycle = float(fr.log["time"][0]), float(fr.log["cycle"][0])
+                title.set_text(f"grains seen from the side (x-z), the plate grey:  t = {t:.1f} "
+                               f"$\\sqrt{{\\sigma/g}}$, cycle {int(cycle)} (stage {stage_name(stages, cycle)!r})")
+                enc.add(fig)
+                progress(k)
+            progress.done()
+            enc.close()
+        except BaseException:
+            enc.abort()
+            raise
         plt.close(fig)
     return f"{path} ({enc.frames} frames, {px_w}x{px_h}, {fps:g} frames/s)"
 

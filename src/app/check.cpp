@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <vector>
@@ -15,9 +16,10 @@ namespace osc::app {
 
 namespace {
 
-// One measured run of paper/REPORT.md ("Runs": all collisions pair + plate + wall over the wall
-// time, two runs at a time on this project's 2-core machine, i.e. per core), binaries of
-// 2026-12-15..20. Collisions per grain per cycle = collisions / (N cycles).
+// One measured run of paper/REPORT.md's "Runs" table: collisions per grain per cycle = all its
+// collisions (pair + plate + wall) / (N cycles); collisions per second = all its collisions over
+// its wall time, two runs at a time on this project's 2-core machine (so: per core), with the
+// binaries named at the top of the report.
 struct CostCalibration {
   const char* run;
   double N, H, fstar;
@@ -48,7 +50,7 @@ double fstar_of(const DriveSpec& d, double H, double g) {
 // counts as a factor e^2 in H).
 const CostCalibration& nearest(double N, double H, double fstar, bool friction) {
   const CostCalibration* best = &kCalibration.front();
-  double best_d = INFINITY;
+  double best_d = std::numeric_limits<double>::infinity();
   for (const auto& c : kCalibration) {
     const double d = std::abs(std::log(H / c.H)) + std::abs(std::log(fstar / c.fstar)) +
                      0.5 * std::abs(std::log(N / c.N)) + (friction == c.frictional ? 0.0 : 2.0);
@@ -73,7 +75,7 @@ std::string grouped(std::int64_t n) {
 std::string short_number(double x) {
   if (x < 1e4) return fmt::format("{:.0f}", x);
   const int e = static_cast<int>(std::floor(std::log10(x)));
-  double m = x / std::pow(10.0, e);
+  const double m = x / std::pow(10.0, e);
   if (std::round(m * 10.0) >= 100.0) return fmt::format("1e{}", e + 1);
   return fmt::format("{:.1f}e{}", m, e);
 }
