@@ -1,7 +1,9 @@
 #pragma once
 // The subcommands of the oscillon command line. Each returns the process exit status:
 //   0 finished, 1 error, 2 bad input (configuration or arguments), 3 stopped by a signal
-//   (a checkpoint was written: `oscillon resume DIR` continues).
+//   (a checkpoint was written: `oscillon resume DIR` continues), 130 a second Ctrl-C during a
+//   run or resume: exited at once, status.json `interrupted`, resume continues from the last
+//   checkpoint.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -18,7 +20,8 @@ struct RunOptions {
 
 int run_command(const RunOptions& o);
 int resume_command(const std::string& dir, bool quiet);
-int check_command(const std::string& run_file, const std::vector<std::string>& overrides);
+// `full`: the complete resolved run file (TOML) instead of the compact summary (app/check.hpp).
+int check_command(const std::string& run_file, const std::vector<std::string>& overrides, bool full);
 
 struct BenchOptions {
   std::vector<std::string> cases;  // empty: all
@@ -55,6 +58,23 @@ int sweep_command(const SweepOptions& o);
 // points and the first point's resolved configuration (called by check_command).
 int check_sweep_command(const std::string& sweep_file, const std::vector<std::string>& overrides);
 
-inline constexpr int kExitOk = 0, kExitError = 1, kExitBadInput = 2, kExitStopped = 3;
+// oscillon movie DIR [--fps F] [-o OUT] [--no-side]: DIR/movie.mp4 (strobed column density, top
+// view) and, for a quasi-2D box, DIR/movie_side.mp4 (grains, x-z) by python/movie.py and ffmpeg.
+struct MovieOptions {
+  std::string dir;
+  double fps = 10.0;     // frames per second
+  std::string out_dir;   // empty: DIR
+  bool no_side = false;  // no side view even for a quasi-2D box
+};
+int movie_command(const MovieOptions& o);
+
+inline constexpr int kExitOk = 0, kExitError = 1, kExitBadInput = 2, kExitStopped = 3, kExitInterrupted = 130;
+
+// The exit statuses as `run --help` and `resume --help` list them.
+inline constexpr const char* kExitStatusHelp =
+    "Exit status: 0 finished; 1 error (the dynamics could not go on, or I/O); 2 bad input (the message names\n"
+    "the key); 3 stopped by Ctrl-C or SIGTERM at a cycle boundary, checkpoint written (continue with\n"
+    "`oscillon resume DIR`); 130 a second Ctrl-C: exited at once, status.json says \"interrupted\", resume\n"
+    "continues from the last checkpoint.";
 
 }  // namespace osc::app

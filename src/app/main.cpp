@@ -26,18 +26,23 @@ int main(int argc, char** argv) {
   run_cmd->add_option("-o,--output", run.out_dir, "run directory (default runs/<run file name> or runs/demo)");
   run_cmd->add_flag("-q,--quiet", run.quiet, "no progress or log on the terminal");
   run_cmd->add_flag("--force", run.force, "start over in a directory that already holds a run");
+  run_cmd->footer(kExitStatusHelp);
 
   std::string resume_dir;
   bool resume_quiet = false;
   auto* resume_cmd = cli.add_subcommand("resume", "continue a stopped run from its last checkpoint");
   resume_cmd->add_option("dir", resume_dir, "run directory")->required();
   resume_cmd->add_flag("-q,--quiet", resume_quiet, "no progress or log on the terminal");
+  resume_cmd->footer(kExitStatusHelp);
 
   std::string check_file;
   std::vector<std::string> check_overrides;
-  auto* check_cmd = cli.add_subcommand("check", "validate a run file and print the resolved configuration");
+  bool check_full = false;
+  auto* check_cmd = cli.add_subcommand("check", "validate a run file and summarise the run: system, drive, materials, "
+                                                "stages and the estimated cost");
   check_cmd->add_option("run_file", check_file, "TOML run file; omitted: the built-in demo");
-  check_cmd->add_option("--set", check_overrides, "override a key (repeatable)");
+  check_cmd->add_option("--set", check_overrides, "override a key (repeatable), as for run");
+  check_cmd->add_flag("--full", check_full, "print the complete resolved run file (TOML) instead of the summary");
 
   BenchOptions bench;
   auto* bench_cmd = cli.add_subcommand("bench", "measure collisions per second on the standard cases");
@@ -52,6 +57,17 @@ int main(int argc, char** argv) {
   analyze_cmd->add_option("dir", analyze.dir, "run directory")->required();
   analyze_cmd->add_option("--every", analyze.every, "analyse every N-th trajectory frame (default 1)")
       ->check(CLI::PositiveNumber);
+
+  MovieOptions movie;
+  auto* movie_cmd = cli.add_subcommand(
+      "movie", "make movies of a run: DIR/movie.mp4, the strobed column density from above with time stamps and a "
+               "colour bar, and for a quasi-2D box (Ly <= 20) DIR/movie_side.mp4, the grains from the side (x-z) "
+               "from trajectory.gsd (matplotlib and ffmpeg)");
+  movie_cmd->add_option("dir", movie.dir, "run directory")->required();
+  movie_cmd->add_option("--fps", movie.fps, "frames per second (default 10; a frame is 2 drive cycles)")
+      ->check(CLI::PositiveNumber);
+  movie_cmd->add_option("-o,--output", movie.out_dir, "where the MP4 files go (default DIR)");
+  movie_cmd->add_flag("--no-side", movie.no_side, "no side view, even for a quasi-2D box");
 
   SweepOptions sweep;
   auto* sweep_cmd = cli.add_subcommand(
@@ -72,10 +88,11 @@ int main(int argc, char** argv) {
   CLI11_PARSE(cli, argc, argv);
   try {
     if (*resume_cmd) return resume_command(resume_dir, resume_quiet);
-    if (*check_cmd) return check_command(check_file, check_overrides);
+    if (*check_cmd) return check_command(check_file, check_overrides, check_full);
     if (*bench_cmd) return bench_command(bench);
     if (*analyze_cmd) return analyze_command(analyze);
     if (*sweep_cmd) return sweep_command(sweep);
+    if (*movie_cmd) return movie_command(movie);
     if (*run_cmd) return run_command(run);  // without a file: the built-in demo
     fmt::print("{}", cli.help());
     return kExitOk;

@@ -1,12 +1,16 @@
 // oscillon run / resume / check: a run directory from a run file (output/run_directory.hpp wires
 // its observers), signals turned into a clean checkpointed stop.
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <csignal>
 #include <filesystem>
 
+#include "app/check.hpp"
 #include "app/commands.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
@@ -23,11 +27,63 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// status.json as a second SIGINT leaves it: the handler exits at once, so the text is prepared
+// beforehand (with every `running` status) into one of two buffers, and the handler only calls
+// open, write, fsync, close and rename, which are async-signal-safe. The buffer the handler may
+// read is never the one being prepared.
+class InterruptNote {
+ public:
+  void prepare(const std::string& status_path, const std::string& text) {
+    const int next = current_.load() == 0 ? 1 : 0;
+    Buffer& b = buffers_[static_cast<std::size_t>(next)];
+    const std::string tmp = status_path + ".interrupted.tmp";
+    if (tmp.size() >= sizeof b.tmp || text.size() > sizeof b.text) return;  // keeps the previous note
+    std::copy(status_path.begin(), status_path.end(), b.path);
+    b.path[status_path.size()] = '\0';
+    std::copy(tmp.begin(), tmp.end(), b.tmp);
+    b.tmp[tmp.size()] = '\0';
+    std::copy(text.begin(), text.end(), b.text);
+    b.length = text.size();
+    current_.store(next);
+  }
+  void write() const noexcept {  // in the signal handler
+    const int k = current_.load();
+    if (k < 0) return;
+    const Buffer& b = buffers_[static_cast<std::size_t>(k)];
+    const int fd = ::open(b.tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) return;
+    std::size_t done = 0;
+    while (done < b.length) {
+      const ssize_t n = ::write(fd, b.text + done, b.length - done);
+      if (n <= 0) break;
+      done += static_cast<std::size_t>(n);
+    }
+    ::fsync(fd);
+    ::close(fd);
+    if (done == b.length) ::rename(b.tmp, b.path);
+  }
+
+ private:
+  struct Buffer {
+    char path[4096];
+    char tmp[4096];
+    char text[512];
+    std::size_t length = 0;
+  };
+  std::array<Buffer, 2> buffers_{};
+  std::atomic<int> current_{-1};
+};
+
 // SIGINT / SIGTERM: the first asks for a stop at the next cycle boundary (a checkpoint is
-// written); a second SIGINT exits at once.
+// written, exit status 3); a second SIGINT exits at once with status 130 (128 + SIGINT), leaving
+// status.json `interrupted`: `oscillon resume` continues from the last checkpoint.
 std::atomic<int> g_stop_signal{0};
+InterruptNote g_interrupt_note;
 extern "C" void on_signal(int sig) {
-  if (g_stop_signal.load() != 0 && sig == SIGINT) _exit(130);
+  if (g_stop_signal.load() != 0 && sig == SIGINT) {
+    g_interrupt_note.write();
+    _exit(kExitInterrupted);
+  }
   g_stop_signal.store(sig);
 }
 void install_signal_handlers() {
@@ -38,11 +94,21 @@ void install_signal_handlers() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
+// The run file with its overrides; no file: the built-in demo (overridden like a file).
+RunConfig read_config(const std::string& run_file, const std::vector<std::string>& overrides,
+                      std::vector<std::string>* warnings) {
+  if (run_file.empty()) return io::parse_run_file(io::to_toml(io::demo_config()), overrides, "built-in demo", warnings);
+  return io::load_run_file(run_file, overrides, warnings);
+}
+
 // Runs the session's stages on `engine` from `pos` until they end or a signal stops them.
 int execute(output::Session& session, sim::Engine& engine, sim::RunPosition pos, output::Log& log) {
   const output::RunDirectory& dir = session.dir;
   sim::Simulation sim(session.config, engine, pos);
   for (auto& o : session.observers) sim.add_observer(o.get());
+  session.on_running = [&dir](const sim::RunPosition& p, double wall_s) {
+    g_interrupt_note.prepare(dir.status(), output::status_json("interrupted", p, wall_s));
+  };
   session.status("running", pos);
   install_signal_handlers();
   sim::Simulation::Outcome outcome;
@@ -71,25 +137,20 @@ int execute(output::Session& session, sim::Engine& engine, sim::RunPosition pos,
 
 }  // namespace
 
-int check_command(const std::string& run_file, const std::vector<std::string>& overrides) {
+int check_command(const std::string& run_file, const std::vector<std::string>& overrides, bool full) {
   if (!run_file.empty() && fs::is_regular_file(run_file) && sweep::looks_like_sweep_file(io::read_file(run_file)))
     return check_sweep_command(run_file, overrides);
   std::vector<std::string> warnings;
-  const RunConfig c = run_file.empty() ? io::demo_config() : io::load_run_file(run_file, overrides, &warnings);
+  const RunConfig c = read_config(run_file, overrides, &warnings);
   for (const auto& w : warnings) fmt::print(stderr, "warning: {}\n", w);
   (void)output::initial_state(c);  // an impossible initial state is bad input too
-  fmt::print("{}", io::to_toml(c));
+  fmt::print("{}", full ? io::to_toml(c) : run_summary(c, run_file.empty() ? "built-in demo" : run_file));
   return kExitOk;
 }
 
 int run_command(const RunOptions& o) {
   std::vector<std::string> warnings;
-  RunConfig config;
-  if (o.run_file.empty()) {
-    config = io::parse_run_file(io::to_toml(io::demo_config()), o.overrides, "built-in demo", &warnings);
-  } else {
-    config = io::load_run_file(o.run_file, o.overrides, &warnings);
-  }
+  const RunConfig config = read_config(o.run_file, o.overrides, &warnings);
   const Snapshot start = output::initial_state(config);  // refuses impossible states before any output
   const std::string dir = !o.out_dir.empty() ? o.out_dir
                           : o.run_file.empty() ? std::string("runs/demo")

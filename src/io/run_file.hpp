@@ -96,8 +96,13 @@
 // `stage.<k>.` addresses the k-th [[stage]] table of the file, k = 1, 2, ... (before ramps are
 // expanded); k must exist. A missing table on the way is created (grains.mu=0 works without a
 // [grains] section). The value is read as a TOML value (2.5, 4000, true, "text", {..}, [..]);
-// anything that is not a TOML value is taken as a string (walls=xy, law=constant). A top-level
-// parameter that the first stage sets itself has no effect; such an override gives a warning.
+// anything that is not a TOML value is taken as a string (walls=xy, law=constant).
+// A stage key that restates the value the stage inherits (stage 1: the top-level value; the
+// demo's stage writes out every default) is no change: it does not pin the value, so an override
+// of the top-level key reaches that stage (`--set drive.Gamma=2.5` on the demo runs at 2.5).
+// Which keys restate is decided on the file as written, before the overrides. A top-level
+// parameter that the first stage really changes (to another value, by a ramp, or by switching the
+// drive's form) has no effect; such an override gives a warning.
 //
 // Errors throw ConfigError. Its message starts with where the value came from ("<source>:<line>"
 // or "--set <override>"), then names the key by its full dotted path (stage keys as
@@ -160,7 +165,8 @@ Parameters change_parameters(const Parameters& current, const std::vector<std::s
 
 // The built-in demo: the paper's quasi-2D frictional layer (Sec. II, Fig. 2 before t = 0):
 // 8900 grains in a 200 x 10 box, periodic in x and y, e0 = 0.7, beta0 = 0.35, mu = 0.5 for
-// grains and plate, Gamma = 3.0, f* = 0.3, one stage "pattern" of 60 cycles.
+// grains and plate, Gamma = 3.0, f* = 0.3, one stage "pattern" of 60 cycles; strobed frames
+// every cycle (output.strobe_every = 1), so that the f/2 response shows.
 RunConfig demo_config();
 
 // The resolved configuration as a run file: [system], [output] and every stage written out as a
