@@ -7,12 +7,17 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include "app/commands.hpp"
+#include "io/checkpoint.hpp"
+#include "physics/pair_search.hpp"
 #include "sim/engine.hpp"
 #include "sim/initial.hpp"
 
@@ -29,7 +34,19 @@ struct Result {
   double wall = 0, per_grain_per_cycle = 0;
   long peak_rss = 0;
   std::size_t engine_bytes = 0;  // the engine's own arrays
+  std::string prepared;          // a case that starts from a prepared state: what was done, where
 };
+
+// The CPU's model name (/proc/cpuinfo), or "unknown".
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) return line.substr(line.find_first_not_of(' ', colon + 1));
+    }
+  return "unknown";
+}
 
 Material paper_material() { return {0.7, 0.35, 0.5, RestitutionLaw::VelocityDependent, 0.0}; }
 
@@ -53,42 +70,75 @@ Result elastic(const std::string& name, std::int64_t n, double phi, double secon
     wall = std::chrono::duration<double>(Clock::now() - start).count();
   }
   const auto& c = e.counters();
-  Result r{name, n, c.collisions() - c0.collisions(), c.events() - c0.events(), wall, 0, 0};
+  Result r{name, n, c.collisions() - c0.collisions(), c.events() - c0.events(), wall, 0, 0, 0, {}};
   r.engine_bytes = e.memory_bytes();
   return r;
 }
 
 // A driven layer with the paper's frictional material, measured over whole cycles.
-Result layer(const std::string& name, std::int64_t n, double Lx, double Ly, double Gamma, double fstar,
-             int warmup, double seconds) {
+struct LayerCase {
+  std::string name;
+  std::int64_t n;
+  double Lx, Ly, Gamma, fstar;
+  int warmup;          // cycles from the random state before the measurement
+  std::string cache;   // non-empty: the state after the warm-up is kept in this file and reused
+};
+
+Result layer(const LayerCase& lc, double seconds) {
   sim::Geometry g;
-  g.Lx = Lx;
-  g.Ly = Ly;
-  const double H = static_cast<double>(n) * std::numbers::pi / 6.0 / (0.58 * Lx * Ly);
-  const double f = fstar / std::sqrt(H), w = 2 * std::numbers::pi * f, A = Gamma / (w * w);
+  g.Lx = lc.Lx;
+  g.Ly = lc.Ly;
+  const double H = static_cast<double>(lc.n) * std::numbers::pi / 6.0 / (0.58 * lc.Lx * lc.Ly);
+  const double f = lc.fstar / std::sqrt(H), w = 2 * std::numbers::pi * f, A = lc.Gamma / (w * w);
   sim::Materials m{paper_material(), paper_material(), paper_material()};
-  sim::Engine e(g, m, physics::Drive(A, f), sim::random_initial_state(g, n, 1, 5.0, A));
+  // What the cached state belongs to: a state prepared for other parameters is not reused.
+  const std::string what = fmt::format(
+      "oscillon bench {}: N = {}, {} x {} sigma periodic, Gamma = {}, f* = {}, paper materials, random "
+      "state (seed 1, speed 5) after {} cycles",
+      lc.name, lc.n, lc.Lx, lc.Ly, lc.Gamma, lc.fstar, lc.warmup);
+  std::optional<sim::Engine> engine;
+  std::string prepared;
+  if (!lc.cache.empty() && std::filesystem::exists(lc.cache)) {
+    try {
+      const io::Checkpoint ck = io::read_checkpoint(lc.cache);
+      if (ck.config_toml == what && static_cast<std::int64_t>(ck.state.r.size()) == lc.n) {
+        engine.emplace(io::restore_engine(ck, g, m));
+        prepared = "reused the prepared state " + lc.cache;
+      }
+    } catch (const std::exception&) {  // unreadable: prepared afresh below
+    }
+  }
   const double T = 1.0 / f;
-  auto cycle = [&] {
+  auto cycle = [&](sim::Engine& e) {
     e.advance_to(e.time() + T);
     e.rebase_drive(0.0);
     e.synchronize();
   };
-  for (int k = 0; k < warmup; ++k) cycle();
+  if (!engine) {
+    engine.emplace(g, m, physics::Drive(A, f), sim::random_initial_state(g, lc.n, 1, 5.0, A));
+    for (int k = 0; k < lc.warmup; ++k) cycle(*engine);
+    if (!lc.cache.empty()) {
+      std::filesystem::create_directories(std::filesystem::path(lc.cache).parent_path());
+      io::write_checkpoint(lc.cache, io::capture(*engine, sim::RunPosition{}, what));
+      prepared = fmt::format("prepared the layer ({} cycles) and cached it in {}", lc.warmup, lc.cache);
+    }
+  }
+  sim::Engine& e = *engine;
   const auto c0 = e.counters();
   const auto start = Clock::now();
   double wall = 0;
   int cycles = 0;
   while (cycles == 0 || wall < seconds) {
-    cycle();
+    cycle(e);
     ++cycles;
     wall = std::chrono::duration<double>(Clock::now() - start).count();
   }
   const auto& c = e.counters();
-  Result r{name, n, c.collisions() - c0.collisions(), c.events() - c0.events(), wall, 0, 0};
+  Result r{lc.name, lc.n, c.collisions() - c0.collisions(), c.events() - c0.events(), wall, 0, 0, 0, {}};
   const double pair = static_cast<double>(c.pair - c0.pair), wallc = static_cast<double>(c.plate - c0.plate);
-  r.per_grain_per_cycle = (2 * pair + wallc) / (static_cast<double>(n) * cycles);
+  r.per_grain_per_cycle = (2 * pair + wallc) / (static_cast<double>(lc.n) * cycles);
   r.engine_bytes = e.memory_bytes();
+  r.prepared = prepared;
   return r;
 }
 
@@ -101,8 +151,11 @@ nlohmann::json to_json(const Result& r) {
                    {"wall_seconds", r.wall},
                    {"peak_rss_bytes", r.peak_rss},
                    {"bytes_per_grain", r.N ? double(r.peak_rss) / r.N : 0.0},
-                   {"engine_bytes_per_grain", r.N ? double(r.engine_bytes) / r.N : 0.0}};
+                   {"engine_bytes_per_grain", r.N ? double(r.engine_bytes) / r.N : 0.0},
+                   {"cpu", cpu_model()},
+                   {"instruction_set", physics::pair_search_instruction_set()}};
   if (r.per_grain_per_cycle > 0) j["collisions_per_grain_per_cycle"] = r.per_grain_per_cycle;
+  if (!r.prepared.empty()) j["prepared_state"] = r.prepared;
   return j;
 }
 
@@ -144,6 +197,7 @@ Result in_child(const std::function<Result()>& run) {
   r.peak_rss = j["peak_rss_bytes"];
   r.per_grain_per_cycle = j["per_grain_per_cycle"];
   r.engine_bytes = j["engine_bytes"];
+  if (j.contains("prepared_state")) r.prepared = j["prepared_state"];
   return r;
 }
 
@@ -152,23 +206,38 @@ Result in_child(const std::function<Result()>& run) {
 int bench_command(const BenchOptions& o) {
   const double s = o.quick ? std::min(o.seconds, 1.0) : o.seconds;
   const int q = o.quick ? 10 : 1;
+  // The paper's Fig. 3 layer is prepared once (a few minutes) and kept next to the binary.
+  const std::string cache_dir =
+      o.cache_dir.empty() ? std::filesystem::read_symlink("/proc/self/exe").parent_path().string() : o.cache_dir;
+  const LayerCase quasi2d{"layer-quasi2d", 8900 / q, 200.0 / q, 10.0, 3.0, 0.3, o.quick ? 2 : 10, ""};
+  const LayerCase layer3d{"layer-3d", 65500 / (q * q), 100.0 / q, 100.0 / q, 3.0, 0.27, 2, ""};
+  const LayerCase paper{"layer-paper", 181390 / (q * q), 200.0 / q, 200.0 / q, 3.0, 0.27, o.quick ? 1 : 2,
+                        fmt::format("{}/bench-cache/layer-paper{}.state", cache_dir, o.quick ? "-quick" : "")};
   const std::vector<std::pair<std::string, std::function<Result()>>> cases = {
       {"elastic-10k", [&] { return elastic("elastic-10k", 10000 / q, 0.45, s); }},
       {"elastic-100k", [&] { return elastic("elastic-100k", 100000 / q, 0.45, s); }},
-      {"layer-quasi2d", [&] { return layer("layer-quasi2d", 8900 / q, 200.0 / q, 10.0, 3.0, 0.3, o.quick ? 2 : 10, s); }},
-      {"layer-3d", [&] { return layer("layer-3d", 65500 / (q * q), 100.0 / q, 100.0 / q, 3.0, 0.27, 2, s); }},
+      {"layer-quasi2d", [&] { return layer(quasi2d, s); }},
+      {"layer-3d", [&] { return layer(layer3d, s); }},
+      {"layer-paper", [&] { return layer(paper, s); }},
   };
   for (const auto& name : o.cases) {
     bool known = false;
     for (const auto& c : cases) known |= c.first == name;
-    if (!known) throw std::invalid_argument("unknown benchmark case '" + name + "' (cases: elastic-10k, elastic-100k, layer-quasi2d, layer-3d)");
+    if (!known)
+      throw std::invalid_argument("unknown benchmark case '" + name +
+                                  "' (cases: elastic-10k, elastic-100k, layer-quasi2d, layer-3d, layer-paper)");
   }
+  // All cases by default, except layer-paper (minutes: name it).
+  auto selected = [&](const std::string& name) {
+    if (o.cases.empty()) return name != "layer-paper";
+    return std::find(o.cases.begin(), o.cases.end(), name) != o.cases.end();
+  };
   nlohmann::json all = nlohmann::json::array();
   if (!o.json)
     fmt::print("{:<15} {:>8} {:>14} {:>12} {:>10} {:>12} {:>14} {:>10}\n", "case", "N", "collisions/s",
                "events/coll", "wall [s]", "rss B/grain", "engine B/grain", "coll/grain/cycle");
   for (const auto& [name, run] : cases) {
-    if (!o.cases.empty() && std::find(o.cases.begin(), o.cases.end(), name) == o.cases.end()) continue;
+    if (!selected(name)) continue;
     const Result r = in_child(run);
     const auto j = to_json(r);
     all.push_back(j);
@@ -177,9 +246,11 @@ int bench_command(const BenchOptions& o) {
                  j["collisions_per_second"].get<double>(), j["events_per_collision"].get<double>(), r.wall,
                  j["bytes_per_grain"].get<double>(), j["engine_bytes_per_grain"].get<double>(),
                  r.per_grain_per_cycle > 0 ? fmt::format("{:.1f}", r.per_grain_per_cycle) : "-");
+    if (!o.json && !r.prepared.empty()) fmt::print("  ({})\n", r.prepared);
     std::fflush(stdout);
   }
   if (o.json) fmt::print("{}\n", all.dump(2));
+  else fmt::print("cpu: {}; pair search: {}\n", cpu_model(), physics::pair_search_instruction_set());
   return kExitOk;
 }
 

@@ -25,6 +25,7 @@ struct BenchOptions {
   bool json = false;
   double seconds = 10.0;           // measuring time per case (after warm-up)
   bool quick = false;              // smaller cases, for tests
+  std::string cache_dir;           // prepared states (layer-paper); empty: the binary's folder
 };
 int bench_command(const BenchOptions& o);
 

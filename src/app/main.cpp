@@ -41,10 +41,14 @@ int main(int argc, char** argv) {
 
   BenchOptions bench;
   auto* bench_cmd = cli.add_subcommand("bench", "measure collisions per second on the standard cases");
-  bench_cmd->add_option("cases", bench.cases, "cases to run (default all): elastic-10k elastic-100k layer-quasi2d layer-3d");
+  bench_cmd->add_option("cases", bench.cases,
+                        "cases to run (default all but layer-paper): elastic-10k elastic-100k layer-quasi2d "
+                        "layer-3d layer-paper");
   bench_cmd->add_flag("--json", bench.json, "print JSON, one object per case");
   bench_cmd->add_option("--seconds", bench.seconds, "measuring time per case")->check(CLI::PositiveNumber);
   bench_cmd->add_flag("--quick", bench.quick, "small cases (for tests)");
+  bench_cmd->add_option("--cache-dir", bench.cache_dir,
+                        "where layer-paper's prepared state is kept (default: the binary's folder, build/)");
 
   AnalyzeOptions analyze;
   auto* analyze_cmd = cli.add_subcommand("analyze", "recompute the measurements from a run's trajectory.gsd "

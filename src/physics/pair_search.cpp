@@ -93,6 +93,7 @@ template <int Wrap>
 
 }  // namespace
 
+// Clones: keep in step with pair_search_instruction_set() below.
 __attribute__((target_clones("avx2", "default")))
 EarliestPair earliest_pair_contact(const PairSearch& a, const Flight* grains,
                                    const std::int32_t* batch, int n, double horizon) {
@@ -135,6 +136,13 @@ EarliestPair earliest_pair_contact(const PairSearch& a, const Flight* grains,
     }
   if (at >= 0) best.slot = batch[at];
   return best;
+}
+
+const char* pair_search_instruction_set() {
+  // GCC's resolver for target_clones("avx2", "default") takes the avx2 clone exactly when
+  // __builtin_cpu_supports("avx2"); the default clone is x86-64's baseline, SSE2.
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") ? "avx2" : "sse2";
 }
 
 }  // namespace osc::physics

@@ -38,4 +38,8 @@ struct EarliestPair {
 EarliestPair earliest_pair_contact(const PairSearch& grain, const Flight* grains,
                                    const std::int32_t* batch, int n, double horizon);
 
+// The instruction set earliest_pair_contact runs with on this CPU ("avx2" or "sse2"), chosen
+// by the same test as its load-time clone resolver (the benchmark reports it).
+const char* pair_search_instruction_set();
+
 }  // namespace osc::physics
