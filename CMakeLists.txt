@@ -74,7 +74,11 @@ endif()
 
 # A fixed engine trajectory for callgrind instruction counts (docs/performance.md).
 add_executable(bench-callgrind bench/callgrind_trajectory.cpp)
-target_link_libraries(bench-callgrind PRIVATE oscillon_engine)
+target_link_libraries(bench-callgrind PRIVATE oscillon_io)
+# The statistical regression test's reference values over seeds (docs/performance.md).
+add_executable(bench-layer-statistics bench/layer_statistics.cpp)
+target_link_libraries(bench-layer-statistics PRIVATE oscillon_engine)
+target_include_directories(bench-layer-statistics PRIVATE tests/physics)
 
 file(GLOB APP_SRC CONFIGURE_DEPENDS src/app/*.cpp)
 if(APP_SRC)

@@ -84,6 +84,9 @@ class Engine {
   void advance_to(double t);
   // Brings every grain to now, rebuilds cells and predicts every event afresh.
   void synchronize();
+  // Re-sorts the grains in memory by cell (as synchronize() does) without touching any grain's
+  // state or pending event: the same dynamics, with the locality of a fresh sort.
+  void sort_memory();
 
   // Material changes take effect at once (they do not move any pending event).
   void set_materials(const Materials& m) { materials_ = m; }
@@ -140,6 +143,9 @@ class Engine {
   void collide_wall(std::int32_t i, const events::Event& ev);
   void cross_cell(std::int32_t i, const events::Event& ev);
   void rebuild_cells();
+  // Slots in Morton order of the grains' cells (ties by id), and moving the grains into them.
+  std::vector<std::int32_t> morton_order() const;
+  void move_slots(const std::vector<std::int32_t>& order, bool with_events);
   void sort_by_cell();
   Vec3 minimum_image(Vec3 d) const {  // nearest periodic image of a separation
     if (!geo_.walls_x) {
@@ -168,6 +174,8 @@ class Engine {
   double v_scale_ = 1.0;  // sqrt(g sigma), the velocity scale of Eq. (7)
   bool brute_force_ = false;
   bool prefetch_ = false;  // the grains' lines are prefetched before a pair search
+  std::uint64_t sort_every_ = 0;  // events between sort_memory() calls within a cycle; 0: none
+  std::uint64_t events_since_sort_ = 0;
 
   // Grains live in slots sorted by cell at every synchronisation (memory locality); id_ maps a
   // slot to the grain's id, the index users see.
