@@ -15,10 +15,10 @@
 //   build/bench-callgrind prepare N L FILE    N grains in L x L sigma (periodic), Gamma = 3,
 //                                             f* = 0.27, the paper's materials, 2 cycles from a
 //                                             random state (as `oscillon bench layer-3d`)
-//   valgrind --tool=callgrind --instr-atstart=no build/bench-callgrind state FILE [M [S]]
+//   valgrind --tool=callgrind --instr-atstart=no build/bench-callgrind state FILE L [M [S]]
 // (S > 0: Engine::sort_memory() every S collisions per grain; the wall time is printed too)
-// FILE is a checkpoint: `oscillon bench layer-paper`'s cached build/bench-cache/layer-paper.state
-// (181,390 grains in 200 x 200) is one.
+// FILE is a checkpoint of a layer in L x L sigma: `oscillon bench layer-paper`'s cached
+// build/bench-cache/layer-paper.state (181,390 grains, L = 200) is one.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -101,11 +101,10 @@ void prepare(int n, double L, const char* file) {
 }
 
 // sort: re-sort memory (Engine::sort_memory) every `sort` collisions per grain; 0: never.
-void from_state(const char* file, long m, double sort) {
+void from_state(const char* file, double L, long m, double sort) {
   const io::Checkpoint ck = io::read_checkpoint(file);
   sim::Geometry g;
-  g.Lx = ck.state.Lx;
-  g.Ly = ck.state.Ly;
+  g.Lx = g.Ly = L;
   sim::Engine e = io::restore_engine(ck, g, {kPaper, kPaper, kPaper});
   const auto c0 = e.counters();
   CALLGRIND_START_INSTRUMENTATION;
@@ -128,8 +127,8 @@ void from_state(const char* file, long m, double sort) {
 int main(int argc, char** argv) {
   if (argc > 4 && std::strcmp(argv[1], "prepare") == 0) {
     prepare(std::atoi(argv[2]), std::atof(argv[3]), argv[4]);
-  } else if (argc > 2 && std::strcmp(argv[1], "state") == 0) {
-    from_state(argv[2], argc > 3 ? std::atol(argv[3]) : 200000, argc > 4 ? std::atof(argv[4]) : 0.0);
+  } else if (argc > 3 && std::strcmp(argv[1], "state") == 0) {
+    from_state(argv[2], std::atof(argv[3]), argc > 4 ? std::atol(argv[4]) : 200000, argc > 5 ? std::atof(argv[5]) : 0.0);
   } else if (argc > 1 && std::strcmp(argv[1], "layer") == 0) {
     layer(argc > 2 ? std::atol(argv[2]) : 200000);
   } else {

@@ -110,9 +110,10 @@ def main():
     state = None
     if PAPER in a.cases:
         cache = a.cache_dir or os.path.dirname(binaries["NEW"])
-        text, _ = run_child([binaries["NEW"], "bench", PAPER, "--json", "--seconds", "1", "--cache-dir", cache])
         state = os.path.join(cache, "bench-cache", "layer-paper.state")
-        print(f"layer-paper: {json.loads(text)[0].get('prepared_state', '')}", flush=True)
+        if not os.path.exists(state):  # NEW's bench prepares it once (and measures one cycle)
+            run_child([binaries["NEW"], "bench", PAPER, "--json", "--seconds", "1", "--cache-dir", cache])
+        print(f"layer-paper: both binaries start from the prepared state {state}", flush=True)
     summary = []
     for case in a.cases:
         rates = {"OLD": [], "NEW": []}

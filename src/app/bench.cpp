@@ -84,44 +84,76 @@ struct LayerCase {
   std::string cache;   // non-empty: the state after the warm-up is kept in this file and reused
 };
 
-Result layer(const LayerCase& lc, double seconds) {
+// The layer's box, materials and drive, and what a prepared state of it is (its description).
+struct LayerSetup {
   sim::Geometry g;
-  g.Lx = lc.Lx;
-  g.Ly = lc.Ly;
+  sim::Materials m;
+  double A, f;
+  std::string what;
+};
+
+LayerSetup setup_of(const LayerCase& lc) {
+  LayerSetup s;
+  s.g.Lx = lc.Lx;
+  s.g.Ly = lc.Ly;
   const double H = static_cast<double>(lc.n) * std::numbers::pi / 6.0 / (0.58 * lc.Lx * lc.Ly);
-  const double f = lc.fstar / std::sqrt(H), w = 2 * std::numbers::pi * f, A = lc.Gamma / (w * w);
-  sim::Materials m{paper_material(), paper_material(), paper_material()};
-  // What the cached state belongs to: a state prepared for other parameters is not reused.
-  const std::string what = fmt::format(
+  s.f = lc.fstar / std::sqrt(H);
+  const double w = 2 * std::numbers::pi * s.f;
+  s.A = lc.Gamma / (w * w);
+  s.m = {paper_material(), paper_material(), paper_material()};
+  s.what = fmt::format(
       "oscillon bench {}: N = {}, {} x {} sigma periodic, Gamma = {}, f* = {}, paper materials, random "
       "state (seed 1, speed 5) after {} cycles",
       lc.name, lc.n, lc.Lx, lc.Ly, lc.Gamma, lc.fstar, lc.warmup);
-  std::optional<sim::Engine> engine;
-  std::string prepared;
-  if (!lc.cache.empty() && std::filesystem::exists(lc.cache)) {
-    try {
-      const io::Checkpoint ck = io::read_checkpoint(lc.cache);
-      if (ck.config_toml == what && static_cast<std::int64_t>(ck.state.r.size()) == lc.n) {
-        engine.emplace(io::restore_engine(ck, g, m));
-        prepared = "reused the prepared state " + lc.cache;
-      }
-    } catch (const std::exception&) {  // unreadable: prepared afresh below
-    }
-  }
-  const double T = 1.0 / f;
-  auto cycle = [&](sim::Engine& e) {
-    e.advance_to(e.time() + T);
+  return s;
+}
+
+// Whole drive cycles, each ended as a run ends it (the drive rebased, the engine synchronised).
+void whole_cycles(sim::Engine& e, double f, int cycles) {
+  for (int k = 0; k < cycles; ++k) {
+    e.advance_to(e.time() + 1.0 / f);
     e.rebase_drive(0.0);
     e.synchronize();
-  };
-  if (!engine) {
+  }
+}
+
+// Whether lc.cache holds the prepared state of lc.
+bool prepared(const LayerCase& lc) {
+  if (!std::filesystem::exists(lc.cache)) return false;
+  try {
+    const io::Checkpoint ck = io::read_checkpoint(lc.cache);
+    return ck.config_toml == setup_of(lc).what && static_cast<std::int64_t>(ck.state.r.size()) == lc.n;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// The random state after lc.warmup cycles, written to lc.cache (atomically).
+Result prepare_layer(const LayerCase& lc) {
+  const LayerSetup s = setup_of(lc);
+  sim::Engine e(s.g, s.m, physics::Drive(s.A, s.f), sim::random_initial_state(s.g, lc.n, 1, 5.0, s.A));
+  whole_cycles(e, s.f, lc.warmup);
+  std::filesystem::create_directories(std::filesystem::path(lc.cache).parent_path());
+  io::write_checkpoint(lc.cache, io::capture(e, sim::RunPosition{}, s.what));
+  Result r;
+  r.name = lc.name;
+  return r;
+}
+
+Result layer(const LayerCase& lc, double seconds) {
+  const auto [g, m, A, f, what] = setup_of(lc);
+  std::optional<sim::Engine> engine;
+  std::string origin;
+  if (!lc.cache.empty()) {
+    // Prepared by prepare_layer() in an earlier child (its memory is not this measurement's).
+    io::Checkpoint ck = io::read_checkpoint(lc.cache);
+    if (ck.config_toml != what || static_cast<std::int64_t>(ck.state.r.size()) != lc.n)
+      throw std::runtime_error("bench: " + lc.cache + " holds another prepared state");
+    engine.emplace(io::restore_engine(std::move(ck), g, m));
+    origin = "started from the prepared state " + lc.cache;
+  } else {
     engine.emplace(g, m, physics::Drive(A, f), sim::random_initial_state(g, lc.n, 1, 5.0, A));
-    for (int k = 0; k < lc.warmup; ++k) cycle(*engine);
-    if (!lc.cache.empty()) {
-      std::filesystem::create_directories(std::filesystem::path(lc.cache).parent_path());
-      io::write_checkpoint(lc.cache, io::capture(*engine, sim::RunPosition{}, what));
-      prepared = fmt::format("prepared the layer ({} cycles) and cached it in {}", lc.warmup, lc.cache);
-    }
+    whole_cycles(*engine, f, lc.warmup);
   }
   sim::Engine& e = *engine;
   const auto c0 = e.counters();
@@ -129,7 +161,7 @@ Result layer(const LayerCase& lc, double seconds) {
   double wall = 0;
   int cycles = 0;
   while (cycles == 0 || wall < seconds) {
-    cycle(e);
+    whole_cycles(e, f, 1);
     ++cycles;
     wall = std::chrono::duration<double>(Clock::now() - start).count();
   }
@@ -138,7 +170,7 @@ Result layer(const LayerCase& lc, double seconds) {
   const double pair = static_cast<double>(c.pair - c0.pair), wallc = static_cast<double>(c.plate - c0.plate);
   r.per_grain_per_cycle = (2 * pair + wallc) / (static_cast<double>(lc.n) * cycles);
   r.engine_bytes = e.memory_bytes();
-  r.prepared = prepared;
+  r.prepared = origin;
   return r;
 }
 
@@ -238,7 +270,15 @@ int bench_command(const BenchOptions& o) {
                "events/coll", "wall [s]", "rss B/grain", "engine B/grain", "coll/grain/cycle");
   for (const auto& [name, run] : cases) {
     if (!selected(name)) continue;
-    const Result r = in_child(run);
+    std::string note;
+    if (name == "layer-paper" && !prepared(paper)) {  // once, in a child of its own
+      if (!o.json) fmt::print("layer-paper: preparing the layer ({} cycles from a random state; minutes)...\n", paper.warmup);
+      std::fflush(stdout);
+      in_child([&] { return prepare_layer(paper); });
+      note = "prepared now, cached for later runs; ";
+    }
+    Result r = in_child(run);
+    r.prepared = note + r.prepared;
     const auto j = to_json(r);
     all.push_back(j);
     if (!o.json)

@@ -92,13 +92,25 @@ Checkpoint capture(const sim::Engine& engine, const sim::RunPosition& pos, const
   return c;
 }
 
-sim::Engine restore_engine(const Checkpoint& c, const sim::Geometry& geometry, const sim::Materials& materials) {
-  Snapshot s = c.state;
+namespace {
+// The engine from the checkpoint c whose state (at c.time) is s.
+sim::Engine engine_from(const Checkpoint& c, Snapshot& s, const sim::Geometry& geometry,
+                        const sim::Materials& materials) {
   s.time = c.time;
   sim::Engine e(geometry, materials, physics::Drive(c.A, c.f, c.t_ref, c.phase_ref), s);
   e.set_counters(c.counters);
   e.set_last_collision(c.last_collision);
   return e;
+}
+}  // namespace
+
+sim::Engine restore_engine(const Checkpoint& c, const sim::Geometry& geometry, const sim::Materials& materials) {
+  Snapshot s = c.state;
+  return engine_from(c, s, geometry, materials);
+}
+
+sim::Engine restore_engine(Checkpoint&& c, const sim::Geometry& geometry, const sim::Materials& materials) {
+  return engine_from(c, c.state, geometry, materials);
 }
 
 void write_checkpoint(const std::string& path, const Checkpoint& c) {

@@ -27,6 +27,8 @@ struct Checkpoint {
 Checkpoint capture(const sim::Engine& engine, const sim::RunPosition& pos, const std::string& config_toml);
 // Rebuild the engine exactly as it was when captured.
 sim::Engine restore_engine(const Checkpoint& c, const sim::Geometry& geometry, const sim::Materials& materials);
+// The same, taking the checkpoint's state instead of copying it (less peak memory).
+sim::Engine restore_engine(Checkpoint&& c, const sim::Geometry& geometry, const sim::Materials& materials);
 
 void write_checkpoint(const std::string& path, const Checkpoint& c);
 // Throws std::runtime_error naming the path if the file is missing, truncated or not a checkpoint.

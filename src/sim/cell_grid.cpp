@@ -1,5 +1,7 @@
 #include "sim/cell_grid.hpp"
 
+#include "core/permute.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -78,6 +80,12 @@ void CellGrid::clear_members() {
     free_ = r;
   }
   spill_.clear();
+}
+
+void CellGrid::move_members(const std::vector<std::int32_t>& order) {
+  permute_in_place(order, where_);
+  clear_members();
+  for (std::int32_t k = 0; k < static_cast<std::int32_t>(order.size()); ++k) insert(k, where_[k]);
 }
 
 void CellGrid::insert(std::int32_t i, const CellCoord& cc) {

@@ -60,6 +60,10 @@ class CellGrid {
   // Members are appended to their cell (a cell's members stay in the order they came).
   void insert(std::int32_t i, const CellCoord& cc);
   void clear_members();
+  // The grains move to new slots (slot k takes the grain of slot order[k]) and keep their cells;
+  // every cell takes its members again in the new slot order, and the records are handed out in
+  // that order too.
+  void move_members(const std::vector<std::int32_t>& order);
   // Takes i out of its cell; the cell's last member moves into its slot, and a spilled member
   // of the cell, if any, into the slot freed.
   void remove(std::int32_t i);

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <tuple>
 #include <unordered_map>
 
+#include "core/permute.hpp"
 #include "physics/contact.hpp"
 #include "physics/pair_search.hpp"
 #include "physics/walton.hpp"
@@ -52,9 +52,6 @@ constexpr double kRingContactGap = 1e-6;
 // docs/performance.md): +20% collisions/s at 10^5 elastic grains, -3% at 10^4 (the lines are in
 // L2 anyway and the prefetch loop costs ~6 instructions per candidate).
 constexpr std::size_t kPrefetchAbove = std::size_t{1} << 20;
-// Large layers (above kPrefetchAbove) are re-sorted in memory (Engine::sort_memory) every this
-// many events per grain within a cycle; 0: only at synchronisation points.
-constexpr double kSortEveryEventsPerGrain = 0;
 const char* kind_name(EventKind k) {
   switch (k) {
     case EventKind::None: return "none";
@@ -173,8 +170,6 @@ Engine::Engine(const Geometry& geometry, const Materials& materials, const physi
   count_.assign(n, 0);
   ev_.assign(n, Event{});
   prefetch_ = static_cast<std::size_t>(n) * sizeof(Grain) > kPrefetchAbove;
-  if (prefetch_ && kSortEveryEventsPerGrain > 0)
-    sort_every_ = static_cast<std::uint64_t>(kSortEveryEventsPerGrain * static_cast<double>(n));
   last_collision_.assign(n, -std::numeric_limits<double>::infinity());
   synchronize();
 }
@@ -204,7 +199,6 @@ void Engine::advance_to(double t_end) {
       case EventKind::None: return;  // unreachable: its time is +infinity
     }
     if (record_) record_->push_back({ev.kind, id_[i], ev.partner >= 0 ? id_[ev.partner] : -1, ev.time});
-    if (sort_every_ > 0 && ++events_since_sort_ >= sort_every_) [[unlikely]] sort_memory();
   }
   now_ = std::max(now_, t_end);
 }
@@ -217,7 +211,6 @@ void Engine::synchronize() {
   std::fill(count_.begin(), count_.end(), 0u);
   calendar_.reset(size());
   for (std::int32_t i = 0; i < size(); ++i) predict(i);
-  events_since_sort_ = 0;
   window_events_ = 0;
   window_start_ = now_;
 }
@@ -265,28 +258,6 @@ void Engine::rebuild_cells() {
   for (std::int32_t i = 0; i < size(); ++i) cells_.insert(i, cells_.locate(g_[i].r));
 }
 
-namespace {
-// Applies a permutation in place to every array: slot k takes the element of slot order[k].
-// Follows each cycle of the permutation, moving one element at a time (no copy of the arrays:
-// the peak memory does not rise).
-template <class... Arrays>
-void permute_in_place(const std::vector<std::int32_t>& order, Arrays&... arrays) {
-  const auto n = static_cast<std::int32_t>(order.size());
-  std::vector<bool> done(n, false);
-  for (std::int32_t s = 0; s < n; ++s) {
-    if (done[s]) continue;
-    auto held = std::tuple{arrays[s]...};
-    std::int32_t k = s;
-    for (std::int32_t from = order[k]; from != s; k = from, from = order[k]) {
-      ((arrays[k] = arrays[from]), ...);
-      done[k] = true;
-    }
-    std::apply([&](const auto&... v) { ((arrays[k] = v), ...); }, held);
-    done[k] = true;
-  }
-}
-}  // namespace
-
 std::vector<std::int32_t> Engine::morton_order() const {
   // Slots along a Z-order (Morton) curve through the grains' cells, ties by id: grains near in
   // space are near in memory in all three directions (the 27 cells a prediction reads are a few
@@ -301,14 +272,13 @@ std::vector<std::int32_t> Engine::morton_order() const {
     k = (k | k << 4) & 0x10c30c30c30c30c3ULL;
     return (k | k << 2) & 0x1249249249249249ULL;
   };
-  std::vector<std::pair<std::uint64_t, std::int32_t>> key(n);  // (Morton key, id) of each slot
-  for (std::int32_t k = 0; k < n; ++k) {
+  auto key = [&](std::int32_t k) {
     const CellCoord& cc = cells_.cell_of(k);
-    key[k] = {spread(cc.ix) | spread(cc.iy) << 1 | spread(cc.iz) << 2, id_[k]};
-  }
+    return std::pair{spread(cc.ix) | spread(cc.iy) << 1 | spread(cc.iz) << 2, id_[k]};
+  };
   std::vector<std::int32_t> order(n);
   for (std::int32_t k = 0; k < n; ++k) order[k] = k;
-  std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return key[a] < key[b]; });
+  std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return key(a) < key(b); });
   return order;
 }
 
@@ -317,8 +287,6 @@ void Engine::move_slots(const std::vector<std::int32_t>& order, bool with_events
   // their records are handed out in that order too (the records of cells near in space are near
   // in memory).
   const std::int32_t n = size();
-  std::vector<CellCoord> cell(n);
-  for (std::int32_t k = 0; k < n; ++k) cell[k] = cells_.cell_of(order[k]);
   if (with_events) {
     permute_in_place(order, g_, w_, id_, last_collision_, count_, ev_);
     std::vector<std::int32_t> slot_of(n);  // a grain's new slot, by its old one
@@ -328,8 +296,7 @@ void Engine::move_slots(const std::vector<std::int32_t>& order, bool with_events
   } else {
     permute_in_place(order, g_, w_, id_, last_collision_);
   }
-  cells_.clear_members();
-  for (std::int32_t k = 0; k < n; ++k) cells_.insert(k, cell[k]);
+  cells_.move_members(order);
 }
 
 void Engine::sort_by_cell() { move_slots(morton_order(), false); }
@@ -340,7 +307,6 @@ void Engine::sort_memory() {
   move_slots(morton_order(), true);
   calendar_.reset(size());
   for (std::int32_t k = 0; k < size(); ++k) calendar_.update(k, ev_[k].time);
-  events_since_sort_ = 0;
 }
 
 std::vector<double> Engine::last_collision() const {

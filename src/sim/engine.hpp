@@ -85,7 +85,9 @@ class Engine {
   // Brings every grain to now, rebuilds cells and predicts every event afresh.
   void synchronize();
   // Re-sorts the grains in memory by cell (as synchronize() does) without touching any grain's
-  // state or pending event: the same dynamics, with the locality of a fresh sort.
+  // state or pending event: the same dynamics (up to the order of events at equal times), with
+  // the locality of a fresh sort. Runs do not call it: within a cycle it did not pay
+  // (docs/performance.md); bench-callgrind's `state FILE L M S` measures it.
   void sort_memory();
 
   // Material changes take effect at once (they do not move any pending event).
@@ -174,8 +176,6 @@ class Engine {
   double v_scale_ = 1.0;  // sqrt(g sigma), the velocity scale of Eq. (7)
   bool brute_force_ = false;
   bool prefetch_ = false;  // the grains' lines are prefetched before a pair search
-  std::uint64_t sort_every_ = 0;  // events between sort_memory() calls within a cycle; 0: none
-  std::uint64_t events_since_sort_ = 0;
 
   // Grains live in slots sorted by cell at every synchronisation (memory locality); id_ maps a
   // slot to the grain's id, the index users see.
