@@ -48,19 +48,21 @@ double vertical_exit_time(double z, double vz, double g, double lo, double hi) {
 }
 
 double oscillating_plane_contact_time(double z, double vz, double g, double radius,
-                                      const OscillatingPlane& p, double horizon) {
+                                      const OscillatingPlane& p, double horizon, PhaseTrig* at_start) {
   const double s = p.side;
   const double w = p.omega;
   const double M = std::abs(g) + std::abs(p.A) * w * w;  // bound on |gap''|
   const double J = std::abs(p.A) * std::abs(w) * w * w;  // bound on |gap'''|
   // The slab the plane can reach, expressed as a level for the grain's centre.
   const double reach = s > 0 ? p.offset + std::abs(p.A) + radius : p.offset - std::abs(p.A) - radius;
+  auto sine = [&](double t) { return t == 0.0 && at_start ? at_start->at(p.phase0, w).sin : std::sin(p.phase0 + w * t); };
+  auto cosine = [&](double t) { return t == 0.0 && at_start ? at_start->at(p.phase0, w).cos : std::cos(p.phase0 + w * t); };
   auto gap = [&](double t) {
     const double zt = z + vz * t - 0.5 * g * t * t;
-    return s * (zt - (p.offset + p.A * std::sin(p.phase0 + w * t))) - radius;
+    return s * (zt - (p.offset + p.A * sine(t))) - radius;
   };
-  auto gap_rate = [&](double t) { return s * (vz - g * t - p.A * w * std::cos(p.phase0 + w * t)); };
-  auto gap_accel = [&](double t) { return s * (-g + p.A * w * w * std::sin(p.phase0 + w * t)); };
+  auto gap_rate = [&](double t) { return s * (vz - g * t - p.A * w * cosine(t)); };
+  auto gap_accel = [&](double t) { return s * (-g + p.A * w * w * sine(t)); };
   auto outside_slab = [&](double t) {
     const double zt = z + vz * t - 0.5 * g * t * t;
     return s > 0 ? zt > reach : zt < reach;

@@ -50,8 +50,26 @@ struct OscillatingPlane {
 // the largest delay for which the gap provably stays positive, using |gap''| <= g + A omega^2,
 // after skipping analytically to the time the grain enters the slab the plane can reach.
 // Throws std::runtime_error if it cannot conclude (never silently misses a contact).
+//
+// at_start (optional): sin and cos of the plane's phase at t = 0, kept between calls. The
+// engine predicts both grains of a collision (and every grain at a synchronisation) from the
+// same instant: each such call after the first takes them from here instead of evaluating
+// them again. The results are the same bit for bit with or without it.
+struct PhaseTrig {
+  double phase = std::numeric_limits<double>::quiet_NaN();  // the phase they belong to
+  double sin = 0.0, cos = 0.0;
+  // sin and cos of phase0 + omega * 0, exactly as the solver evaluates them at t = 0.
+  const PhaseTrig& at(double phase0, double omega) {
+    if (!(phase == phase0)) {
+      const double x = phase0 + omega * 0.0;
+      *this = {phase0, std::sin(x), std::cos(x)};
+    }
+    return *this;
+  }
+};
 double oscillating_plane_contact_time(double z, double vz, double g, double radius,
-                                      const OscillatingPlane& plane, double horizon);
+                                      const OscillatingPlane& plane, double horizon,
+                                      PhaseTrig* at_start = nullptr);
 
 // Leaving the interval [lo, hi] moving linearly at speed v (cell crossings in x and y).
 inline double linear_exit_time(double x, double v, double lo, double hi) {

@@ -28,6 +28,9 @@ class Drive {
   double z(double t) const { return A_ * std::sin(phase(t)); }
   double v(double t) const { return A_ * omega_ * std::cos(phase(t)); }
   double a(double t) const { return -A_ * omega_ * omega_ * std::sin(phase(t)); }
+  // The same at time t from the memo of sin and cos of phase(t) (the same values bit for bit).
+  double z(double t, PhaseTrig& memo) const { return A_ * memo.at(phase(t), omega_).sin; }
+  double v(double t, PhaseTrig& memo) const { return A_ * omega_ * memo.at(phase(t), omega_).cos; }
 
   // Phase in [0, 2 pi). A phase a rounding error below a multiple of 2 pi (fmod < 0 but
   // fmod + 2 pi rounding to 2 pi) maps to 0, so the range is really half-open.

@@ -389,11 +389,12 @@ void Engine::next_plate_or_lid(std::int32_t i, Event& best) const {
   const Grain& p = g_[i];
   const double radius = 0.5 * geo_.sigma;
   const double dt = physics::oscillating_plane_contact_time(
-      p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, 0.0, +1), best.time - now_);
+      p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, 0.0, +1), best.time - now_, &plane_trig_);
   if (dt < kNever && now_ + dt < best.time) best = {now_ + dt, -1, 0, EventKind::Plate, 2, false};
   if (geo_.lid > 0) {
     const double dl = physics::oscillating_plane_contact_time(
-        p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, geo_.lid, -1), best.time - now_);
+        p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, geo_.lid, -1), best.time - now_,
+        &plane_trig_);
     if (dl < kNever && now_ + dl < best.time) best = {now_ + dl, -1, 0, EventKind::Lid, 2, true};
   }
 }
@@ -476,13 +477,13 @@ void Engine::collide_wall(std::int32_t i, const Event& ev) {
   advance(i);
   Grain& p = g_[i];
   const double radius = 0.5 * geo_.sigma;
-  const Vec3 v_wall{0.0, 0.0, drive_.v(now_)};  // sidewalls and lid move with the plate
+  const Vec3 v_wall{0.0, 0.0, drive_.v(now_, plane_trig_)};  // sidewalls and lid move with the plate
   Vec3 n;
   double gap = 0.0;
   const Material* m = &materials_.plate;
   switch (ev.kind) {
-    case EventKind::Plate: n = {0, 0, 1}; gap = p.r.z - radius - drive_.z(now_); break;
-    case EventKind::Lid: n = {0, 0, -1}; gap = drive_.z(now_) + geo_.lid - radius - p.r.z; break;
+    case EventKind::Plate: n = {0, 0, 1}; gap = p.r.z - radius - drive_.z(now_, plane_trig_); break;
+    case EventKind::Lid: n = {0, 0, -1}; gap = drive_.z(now_, plane_trig_) + geo_.lid - radius - p.r.z; break;
     default: {
       m = &materials_.sidewalls;
       const double x = ev.axis == 0 ? p.r.x : p.r.y;

@@ -176,6 +176,9 @@ class Engine {
   double v_scale_ = 1.0;  // sqrt(g sigma), the velocity scale of Eq. (7)
   bool brute_force_ = false;
   bool prefetch_ = false;  // the grains' lines are prefetched before a pair search
+  // sin and cos of the drive's phase at the last instant a plate or lid contact was searched
+  // from (a memo: predictions from the same instant share them).
+  mutable physics::PhaseTrig plane_trig_;
 
   // Grains live in slots sorted by cell at every synchronisation (memory locality); id_ maps a
   // slot to the grain's id, the index users see.
