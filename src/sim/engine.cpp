@@ -8,6 +8,7 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "core/permute.hpp"
 #include "physics/contact.hpp"
 #include "physics/pair_search.hpp"
 #include "physics/walton.hpp"
@@ -257,8 +258,8 @@ void Engine::rebuild_cells() {
   for (std::int32_t i = 0; i < size(); ++i) cells_.insert(i, cells_.locate(g_[i].r));
 }
 
-void Engine::sort_by_cell() {
-  // Order slots along a Z-order (Morton) curve through the cells, ties by id: grains near in
+std::vector<std::int32_t> Engine::morton_order() const {
+  // Slots along a Z-order (Morton) curve through the grains' cells, ties by id: grains near in
   // space are near in memory in all three directions (the 27 cells a prediction reads are a few
   // runs of cache lines), and the order is unique whatever it was before, so that a state
   // restored from a snapshot continues exactly like the uninterrupted run.
@@ -278,33 +279,34 @@ void Engine::sort_by_cell() {
   std::vector<std::int32_t> order(n);
   for (std::int32_t k = 0; k < n; ++k) order[k] = k;
   std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) { return key(a) < key(b); });
-  // Slot k takes the grain from slot order[k]: follow each cycle of the permutation, moving one
-  // grain at a time (no copy of the arrays: the sort does not raise the peak memory).
-  std::vector<bool> done(n, false);
-  for (std::int32_t s = 0; s < n; ++s) {
-    if (done[s]) continue;
-    const Grain g = g_[s];
-    const Vec3 w = w_[s];
-    const std::int32_t id = id_[s];
-    const double last = last_collision_[s];
-    std::int32_t k = s;
-    for (std::int32_t from = order[k]; from != s; k = from, from = order[k]) {
-      g_[k] = g_[from];
-      w_[k] = w_[from];
-      id_[k] = id_[from];
-      last_collision_[k] = last_collision_[from];
-      done[k] = true;
-    }
-    g_[k] = g;
-    w_[k] = w;
-    id_[k] = id;
-    last_collision_[k] = last;
-    done[k] = true;
+  return order;
+}
+
+void Engine::move_slots(const std::vector<std::int32_t>& order, bool with_events) {
+  // Each grain keeps its cell; the cells take their members again in the new slot order, and
+  // their records are handed out in that order too (the records of cells near in space are near
+  // in memory).
+  const std::int32_t n = size();
+  if (with_events) {
+    permute_in_place(order, g_, w_, id_, last_collision_, count_, ev_);
+    std::vector<std::int32_t> slot_of(n);  // a grain's new slot, by its old one
+    for (std::int32_t k = 0; k < n; ++k) slot_of[order[k]] = k;
+    for (Event& e : ev_)
+      if (e.partner >= 0) e.partner = slot_of[e.partner];
+  } else {
+    permute_in_place(order, g_, w_, id_, last_collision_);
   }
-  // The cells again, each cell's members in slot order (the same cells: rebuild_cells just
-  // located them).
-  cells_.clear_members();
-  for (std::int32_t k = 0; k < n; ++k) cells_.insert(k, cells_.locate(g_[k].r));
+  cells_.move_members(order);
+}
+
+void Engine::sort_by_cell() { move_slots(morton_order(), false); }
+
+void Engine::sort_memory() {
+  // Within a cycle: the same grains, states and pending events, in new slots. Only the calendar
+  // is laid out afresh from the events' times.
+  move_slots(morton_order(), true);
+  calendar_.reset(size());
+  for (std::int32_t k = 0; k < size(); ++k) calendar_.update(k, ev_[k].time);
 }
 
 std::vector<double> Engine::last_collision() const {
@@ -387,11 +389,12 @@ void Engine::next_plate_or_lid(std::int32_t i, Event& best) const {
   const Grain& p = g_[i];
   const double radius = 0.5 * geo_.sigma;
   const double dt = physics::oscillating_plane_contact_time(
-      p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, 0.0, +1), best.time - now_);
+      p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, 0.0, +1), best.time - now_, &plane_trig_);
   if (dt < kNever && now_ + dt < best.time) best = {now_ + dt, -1, 0, EventKind::Plate, 2, false};
   if (geo_.lid > 0) {
     const double dl = physics::oscillating_plane_contact_time(
-        p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, geo_.lid, -1), best.time - now_);
+        p.r.z, p.v.z, geo_.gravity, radius, drive_.plane(now_, geo_.lid, -1), best.time - now_,
+        &plane_trig_);
     if (dl < kNever && now_ + dl < best.time) best = {now_ + dl, -1, 0, EventKind::Lid, 2, true};
   }
 }
@@ -474,13 +477,13 @@ void Engine::collide_wall(std::int32_t i, const Event& ev) {
   advance(i);
   Grain& p = g_[i];
   const double radius = 0.5 * geo_.sigma;
-  const Vec3 v_wall{0.0, 0.0, drive_.v(now_)};  // sidewalls and lid move with the plate
+  const Vec3 v_wall{0.0, 0.0, drive_.v(now_, plane_trig_)};  // sidewalls and lid move with the plate
   Vec3 n;
   double gap = 0.0;
   const Material* m = &materials_.plate;
   switch (ev.kind) {
-    case EventKind::Plate: n = {0, 0, 1}; gap = p.r.z - radius - drive_.z(now_); break;
-    case EventKind::Lid: n = {0, 0, -1}; gap = drive_.z(now_) + geo_.lid - radius - p.r.z; break;
+    case EventKind::Plate: n = {0, 0, 1}; gap = p.r.z - radius - drive_.z(now_, plane_trig_); break;
+    case EventKind::Lid: n = {0, 0, -1}; gap = drive_.z(now_, plane_trig_) + geo_.lid - radius - p.r.z; break;
     default: {
       m = &materials_.sidewalls;
       const double x = ev.axis == 0 ? p.r.x : p.r.y;
