@@ -21,6 +21,9 @@
 #include <sstream>
 #include <variant>
 
+#include "sim/initial.hpp"
+#include "sim/setup.hpp"
+
 namespace osc::io {
 
 // A TOML basic string.
@@ -207,7 +210,7 @@ std::string walls_name(const SystemSpec& s) {
 
 const std::vector<Key<SystemSpec>>& system_keys() {
   static const std::vector<Key<SystemSpec>> keys = {
-      integer("N", &SystemSpec::N, above(0)),
+      integer("N", &SystemSpec::N, closed(1, limits::kMaxGrains)),
       number("depth", &SystemSpec::depth, at_least(0)),
       number("Lx", &SystemSpec::Lx, above(0)),  // and >= 3 when periodic: read_system
       number("Ly", &SystemSpec::Ly, above(0)),
@@ -224,8 +227,8 @@ const std::vector<Key<SystemSpec>>& system_keys() {
                       }},
       number("lid", &SystemSpec::lid, at_least(0)),
       number("diameter", &SystemSpec::diameter, above(0)),
-      number("K", &SystemSpec::K, open_closed(0, 1)),
-      number("gravity", &SystemSpec::gravity, above(0)),
+      number("K", &SystemSpec::K, closed(limits::kMinK, 1)),
+      number("gravity", &SystemSpec::gravity, closed(limits::kMinGravity, limits::kMaxGravity)),
       number("initial_speed", &SystemSpec::initial_speed, at_least(0)),
       text("initial_state", &SystemSpec::initial_state),
   };
@@ -236,7 +239,7 @@ const std::vector<Key<Material>>& material_keys() {
   static const std::vector<Key<Material>> keys = {
       number("e0", &Material::e0, closed(0, 1)),
       number("beta0", &Material::beta0, closed(-1, 1)),
-      number("mu", &Material::mu, at_least(0)),
+      number("mu", &Material::mu, closed(0, limits::kMaxMu)),
       choice("law", &Material::law,
              {{"velocity", RestitutionLaw::VelocityDependent}, {"constant", RestitutionLaw::Constant}}),
       number("tc", &Material::tc, at_least(0)),
@@ -247,7 +250,7 @@ const std::vector<Key<Material>>& material_keys() {
 // The two forms of the drive are resolved in apply_drive.
 const std::vector<Key<DriveSpec>>& drive_keys() {
   static const std::vector<Key<DriveSpec>> keys = {
-      number("Gamma", &DriveSpec::Gamma, above(0)),
+      number("Gamma", &DriveSpec::Gamma, open_closed(0, limits::kMaxGamma)),
       number("fstar", &DriveSpec::fstar, above(0)),
       number("A", &DriveSpec::A, at_least(0)),
       number("f", &DriveSpec::f, above(0)),
@@ -258,15 +261,15 @@ const std::vector<Key<DriveSpec>>& drive_keys() {
 const std::vector<Key<OutputSpec>>& output_keys() {
   static const std::vector<Key<OutputSpec>> keys = {
       number("strobe_phase", &OutputSpec::strobe_phase, closed_open(0, 1)),
-      integer("strobe_every", &OutputSpec::strobe_every, at_least(1)),
-      integer("gsd_every", &OutputSpec::gsd_every, at_least(0)),
-      integer("checkpoint_every", &OutputSpec::checkpoint_every, at_least(1)),
+      integer("strobe_every", &OutputSpec::strobe_every, closed(1, limits::kMaxCycles)),
+      integer("gsd_every", &OutputSpec::gsd_every, closed(0, limits::kMaxCycles)),
+      integer("checkpoint_every", &OutputSpec::checkpoint_every, closed(1, limits::kMaxCycles)),
       number("progress_seconds", &OutputSpec::progress_seconds, above(0)),
       number("grid", &OutputSpec::grid, above(0)),
       number("envelope_grid", &OutputSpec::envelope_grid, at_least(0)),
       number("envelope_dz", &OutputSpec::envelope_dz, above(0)),
       number("dz", &OutputSpec::dz, above(0)),
-      integer("field_phases", &OutputSpec::field_phases, at_least(1)),
+      integer("field_phases", &OutputSpec::field_phases, closed(1, limits::kMaxFieldPhases)),
   };
   return keys;
 }
@@ -275,7 +278,7 @@ const std::vector<Key<OutputSpec>>& output_keys() {
 const std::vector<Key<Stage>>& stage_keys() {
   static const std::vector<Key<Stage>> keys = {
       text("name", &Stage::name),
-      integer("cycles", &Stage::cycles, at_least(1)),
+      integer("cycles", &Stage::cycles, closed(1, limits::kMaxCycles)),
   };
   return keys;
 }
@@ -285,7 +288,7 @@ struct TopLevel {
   std::int64_t cycles = 0;
 };
 const std::vector<Key<TopLevel>>& top_keys() {
-  static const std::vector<Key<TopLevel>> keys = {integer("cycles", &TopLevel::cycles, at_least(1))};
+  static const std::vector<Key<TopLevel>> keys = {integer("cycles", &TopLevel::cycles, closed(1, limits::kMaxCycles))};
   return keys;
 }
 const std::vector<std::string> kTopTables = {"system", "grains", "plate", "sidewalls",
@@ -716,6 +719,9 @@ void read_stage(const toml::node& node, int k, Parameters& current, std::vector<
   }
 }
 
+void check_unique_names(const RunConfig& c, const Reader& r);
+void check_feasible(const RunConfig& c, const Reader& r);
+
 RunConfig interpret(const toml::table& doc, const Reader& r) {
   const Assignments top = r.read(doc, "", "at the top level", top_keys(), kTopTables);
   RunConfig config;
@@ -749,7 +755,131 @@ RunConfig interpret(const toml::table& doc, const Reader& r) {
                           "cycles = <n> for a single stage \"run\"",
                       "cycles");
   }
+  check_unique_names(config, r);
+  check_feasible(config, r);
   return config;
+}
+
+// ---- what a run can do -------------------------------------------------------------------------
+
+// The checks that need several keys at once: grid and bin counts from the box, the heights and
+// the spacings, the drive's amplitude and speed from (Gamma, fstar, depth, gravity), the lid fit.
+// Each refusal names the key to change and its allowed range, given the other keys.
+void check_feasible(const RunConfig& c, const Reader& r) {
+  const SystemSpec& s = c.system;
+  const double d = s.diameter, g = s.gravity;
+  const auto refuse = [&](const std::string& key, const std::string& message) { r.fail(key, nullptr, message); };
+
+  // The box in grain diameters: a periodic side holds at least 3 (the 27-cell neighbourhood).
+  for (const auto& [key, L, walls] : {std::tuple{"system.Lx", s.Lx, s.walls_x}, std::tuple{"system.Ly", s.Ly, s.walls_y}}) {
+    const double lo = walls ? 1.0 : 3.0;
+    if (!(L / d >= lo) || !(L / d <= limits::kMaxSide))
+      refuse(key, fmt::format("{} = {} is {} grain diameters (system.diameter = {}): allowed [{}, {}] diameters{}",
+                              key, num(L), num(L / d), num(d), num(lo), num(limits::kMaxSide),
+                              walls ? "" : " when periodic"));
+  }
+  if (!(s.Lx / d * (s.Ly / d) <= limits::kMaxColumns))
+    refuse("system.Lx", fmt::format("system.Lx x system.Ly = {} x {} is {} grain diameters squared: allowed at most {}",
+                                    num(s.Lx), num(s.Ly), num(s.Lx / d * (s.Ly / d)), num(limits::kMaxColumns)));
+  if (s.lid > 0 && !(s.lid / d <= limits::kMaxLid))
+    refuse("system.lid", fmt::format("system.lid = {} is out of range: allowed 0 or at most {} grain diameters",
+                                     num(s.lid), num(limits::kMaxLid * d)));
+  const double v_unit = std::sqrt(g * d);
+  if (!(s.initial_speed <= limits::kMaxSpeed * v_unit))
+    refuse("system.initial_speed",
+           fmt::format("system.initial_speed = {} is out of range: allowed [0, {}] (= {} sqrt(gravity diameter))",
+                       num(s.initial_speed), num(limits::kMaxSpeed * v_unit), num(limits::kMaxSpeed)));
+
+  // The drive of every stage: plate amplitude, frequency and speed within what the plate solver
+  // resolves in double precision.
+  const double H = sim::layer_depth(s);
+  std::int64_t total = 0;
+  for (std::size_t k = 0; k < c.stages.size(); ++k) {
+    const Stage& st = c.stages[k];
+    total += st.cycles;
+    const DriveSpec& dr = st.params.drive;
+    const auto [A, f] = sim::amplitude_frequency(dr, H, g);
+    const std::string form = dr.by_amplitude
+                                 ? fmt::format("drive.A = {}, drive.f = {}", num(dr.A), num(dr.f))
+                                 : fmt::format("drive.Gamma = {}, drive.fstar = {} (H = {}, gravity = {})",
+                                               num(dr.Gamma), num(dr.fstar), num(H), num(g));
+    const std::string key = dr.by_amplitude ? "drive.f" : "drive.fstar";
+    const std::string where = fmt::format("stage {} '{}': {}", k + 1, st.name, form);
+    const double omega = 2.0 * std::numbers::pi * f;
+    if (!(f <= limits::kMaxFrequency * std::sqrt(g / d)))
+      refuse(key, fmt::format("{} gives a frequency f = {}: allowed at most {} sqrt(gravity / diameter)", where,
+                              num(f), num(limits::kMaxFrequency)));
+    if (!(A <= limits::kMaxAmplitude * d))
+      refuse(key, fmt::format("{} gives a plate amplitude A = {}: allowed at most {} grain diameters", where,
+                              num(A), num(limits::kMaxAmplitude)));
+    if (!(A * omega <= limits::kMaxSpeed * v_unit))
+      refuse(key, fmt::format("{} gives a plate speed A 2 pi f = {}: allowed at most {} sqrt(gravity diameter)",
+                              where, num(A * omega), num(limits::kMaxSpeed)));
+  }
+  if (!(static_cast<double>(total) <= limits::kMaxCycles))
+    refuse("cycles", fmt::format("the stages add up to {} cycles: allowed at most {}", total, num(limits::kMaxCycles)));
+
+  // The grains fit: under a lid, the lattice sites between plate and lid at t = 0.
+  const sim::Geometry geo = sim::geometry_of(s);
+  if (s.initial_state.empty()) {
+    const auto [A0, f0] = sim::amplitude_frequency(c.stages.front().params.drive, H, g);
+    (void)f0;
+    const std::int64_t capacity = sim::lattice_capacity(geo, A0);
+    if (s.N > capacity)
+      refuse(s.lid > 0 ? "system.lid" : "system.N",
+             s.lid > 0 ? fmt::format("system.N = {} grains do not fit below system.lid = {} in the {} x {} box: at "
+                                     "most {} (a lattice of spacing 1.05 diameters between plate and lid); "
+                                     "raise system.lid or lower system.N",
+                                     s.N, num(s.lid), num(s.Lx), num(s.Ly), capacity)
+                       : fmt::format("system.N = {} grains do not fit the {} x {} box", s.N, num(s.Lx), num(s.Ly)));
+  }
+
+  // Output grids and bins.
+  const OutputSpec& o = c.output;
+  const auto grid_cells = [&](double spacing) {
+    return std::max(1.0, std::round(s.Lx / spacing)) * std::max(1.0, std::round(s.Ly / spacing));
+  };
+  const auto check_grid = [&](const char* key, double spacing) {
+    const double n = grid_cells(spacing);
+    if (!(n >= 2.0 && n <= limits::kMaxGridCells))
+      refuse(key, fmt::format("{} = {} makes {} columns of the {} x {} box: allowed [2, {}] columns, i.e. "
+                              "spacings from {} to {}",
+                              key, num(spacing), num(n), num(s.Lx), num(s.Ly), num(limits::kMaxGridCells),
+                              num(std::sqrt(s.Lx * s.Ly / limits::kMaxGridCells)), num(std::max(s.Lx, s.Ly) / 2.0)));
+    return n;
+  };
+  check_grid("output.grid", o.grid);
+  const double env_cols = o.envelope_grid > 0 ? check_grid("output.envelope_grid", o.envelope_grid)
+                                              : (s.Ly <= 20.0 ? std::round(s.Lx) : grid_cells(2.0));
+  if (!(env_cols * (limits::kHydroHeight / o.envelope_dz) <= limits::kMaxEnvelopeBins))
+    refuse("output.envelope_dz",
+           fmt::format("output.envelope_dz = {} with {} envelope columns makes {} bins over {} sigma: allowed at most "
+                       "{}, i.e. envelope_dz >= {}",
+                       num(o.envelope_dz), num(env_cols), num(env_cols * limits::kHydroHeight / o.envelope_dz),
+                       num(limits::kHydroHeight), num(limits::kMaxEnvelopeBins),
+                       num(env_cols * limits::kHydroHeight / limits::kMaxEnvelopeBins)));
+  const double hydro_bins = static_cast<double>(o.field_phases) * std::ceil(limits::kHydroHeight / o.dz);
+  if (!(hydro_bins <= limits::kMaxHydroBins))
+    refuse("output.dz", fmt::format("output.dz = {} with output.field_phases = {} makes {} bins over {} sigma: allowed "
+                                    "at most {}, i.e. dz >= {}",
+                                    num(o.dz), o.field_phases, num(hydro_bins), num(limits::kHydroHeight),
+                                    num(limits::kMaxHydroBins),
+                                    num(static_cast<double>(o.field_phases) * limits::kHydroHeight / limits::kMaxHydroBins)));
+}
+
+// Stage names are unique: each one names its own hydro/<name> group in results.h5.
+void check_unique_names(const RunConfig& c, const Reader& r) {
+  std::map<std::string, std::size_t> seen;  // name as a group ('/' -> '_') -> stage (1-based)
+  for (std::size_t k = 0; k < c.stages.size(); ++k) {
+    std::string group = c.stages[k].name;
+    std::replace(group.begin(), group.end(), '/', '_');
+    const auto [it, fresh] = seen.emplace(group, k + 1);
+    if (!fresh)
+      r.fail("stage.name", nullptr,
+             fmt::format("stage {} is named {} like stage {} ({}): stage names must be unique (each names its "
+                         "hydro/<name> group in results.h5)",
+                         k + 1, toml_quote(c.stages[k].name), it->second, toml_quote(c.stages[it->second - 1].name)));
+  }
 }
 
 // ---- overrides ---------------------------------------------------------------------------------

@@ -114,6 +114,28 @@
 
 namespace osc::io {
 
+// What a run can do (see "Limits" in the format description above). Lengths are in grain
+// diameters d, speeds in sqrt(g d), frequencies in sqrt(g / d).
+namespace limits {
+inline constexpr double kMaxGrains = 1e8;           // 32-bit grain ids; about 300 bytes a grain
+inline constexpr double kMaxSide = 1e6;             // Lx / d, Ly / d
+inline constexpr double kMaxColumns = 1e8;          // (Lx / d) (Ly / d): cells of one layer
+inline constexpr double kMinK = 1e-3;               // spin kicks of Eqs. (5)-(6) scale as 1 / K
+inline constexpr double kMinGravity = 1e-6, kMaxGravity = 1e6;
+inline constexpr double kMaxSpeed = 1e3;            // initial_speed and the plate's speed A w
+inline constexpr double kMaxAmplitude = 1e4;        // A / d
+inline constexpr double kMaxFrequency = 1e3;        // f
+inline constexpr double kMaxGamma = 1e3;
+inline constexpr double kMaxMu = 1e3;               // any mu above ~10 already always sticks
+inline constexpr double kMaxLid = 1e6;              // lid / d
+inline constexpr double kMaxCycles = 1e9;           // per stage, in all, and every *_every
+inline constexpr double kMaxFieldPhases = 1000;
+inline constexpr double kMaxGridCells = 1e6;        // columns of the height fields (per frame)
+inline constexpr double kHydroHeight = 200.0;       // height of the hydrodynamic profiles [sigma]
+inline constexpr double kMaxHydroBins = 1e6;        // field_phases x (200 sigma / dz)
+inline constexpr double kMaxEnvelopeBins = 1e7;     // envelope columns x (layer height / envelope_dz)
+}  // namespace limits
+
 // A run file (or an override) that cannot be accepted. key() is the dotted path of the offending
 // key when there is one ("grains.e0", "stage.2.drive.Gamma"), else empty.
 class ConfigError : public std::runtime_error {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <pcg_random.hpp>
+#include <limits>
 #include <stdexcept>
 
 namespace osc::sim {
@@ -24,41 +25,78 @@ struct Random {
 };
 }  // namespace
 
-Snapshot random_initial_state(const Geometry& geo, std::int64_t n, std::uint64_t seed,
-                              double rms_speed, double plate_reach) {
-  if (n <= 0) throw std::invalid_argument("the number of grains must be positive");
+namespace {
+// The jittered lattice: sites per axis and their spacings, and the height of the lowest layer.
+struct Lattice {
+  std::int64_t nx = 1, ny = 1, nz = 1;
+  double sx = 0, sy = 0, sz = 0, z0 = 0;
+  std::int64_t max_layers = std::numeric_limits<std::int64_t>::max();  // that fit below the lid
+};
+
+// Layers: 5% above contact, stacked as high as needed from just above the plate's reach; under a
+// lid (which moves with the plate, at plate + lid) from just above the plate at t = 0, where it
+// is at its mid-point. Bulk (periodic box): as spread out as the box allows.
+Lattice lattice(const Geometry& geo, std::int64_t n, double plate_reach) {
   const double s = geo.sigma;
   const bool bulk = geo.Lz > 0;
-  // Lattice sites per axis and their spacing: 5% above contact for layers (stacked as high as
-  // needed); for a periodic bulk box, as spread out as the box allows.
   auto sites = [&](double L, bool walls, double spacing) {
     const double usable = walls ? L - s : L;
     return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(usable / spacing)) + (walls ? 1 : 0));
   };
+  Lattice l;
   const double a0 = bulk ? std::cbrt(geo.Lx * geo.Ly * geo.Lz / static_cast<double>(n)) : 1.05 * s;
-  std::int64_t nx = sites(geo.Lx, geo.walls_x, a0), ny = sites(geo.Ly, geo.walls_y, a0);
-  std::int64_t nz = bulk ? sites(geo.Lz, false, a0) : (n + nx * ny - 1) / (nx * ny);
+  l.nx = sites(geo.Lx, geo.walls_x, a0);
+  l.ny = sites(geo.Ly, geo.walls_y, a0);
+  l.nz = bulk ? sites(geo.Lz, false, a0) : (n + l.nx * l.ny - 1) / (l.nx * l.ny);
   if (bulk)
-    while (nx * ny * nz < n) {  // grow the axis with the widest spacing
-      const double sx = geo.Lx / nx, sy = geo.Ly / ny, sz = geo.Lz / nz;
-      if (sx >= sy && sx >= sz) ++nx;
-      else if (sy >= sz) ++ny;
-      else ++nz;
+    while (l.nx * l.ny * l.nz < n) {  // grow the axis with the widest spacing
+      const double sx = geo.Lx / l.nx, sy = geo.Ly / l.ny, sz = geo.Lz / l.nz;
+      if (sx >= sy && sx >= sz) ++l.nx;
+      else if (sy >= sz) ++l.ny;
+      else ++l.nz;
     }
   auto spacing = [&](double L, bool walls, std::int64_t m) {
     return walls ? (m > 1 ? (L - s) / (m - 1) : 0.0) : L / m;
   };
-  const double sx = spacing(geo.Lx, geo.walls_x, nx), sy = spacing(geo.Ly, geo.walls_y, ny);
-  const double sz = bulk ? geo.Lz / nz : 1.05 * s;
-  if ((nx > 1 && sx < s) || (ny > 1 && sy < s) || (nz > 1 && sz < s) ||
-      (!geo.walls_x && sx < s) || (!geo.walls_y && sy < s))
+  l.sx = spacing(geo.Lx, geo.walls_x, l.nx);
+  l.sy = spacing(geo.Ly, geo.walls_y, l.ny);
+  l.sz = bulk ? geo.Lz / l.nz : 1.05 * s;
+  l.z0 = bulk ? 0.5 * l.sz : (geo.lid > 0 ? 0.55 * s : plate_reach + 0.55 * s);
+  if (!bulk && geo.lid > 0) {
+    const double room = geo.lid - 0.55 * s - l.z0;  // the top layer's centre at most this above z0
+    l.max_layers = room < 0 ? 0 : static_cast<std::int64_t>(std::floor(room / l.sz)) + 1;
+  }
+  return l;
+}
+
+bool overlapping(const Geometry& geo, const Lattice& l) {
+  const double s = geo.sigma;
+  return (l.nx > 1 && l.sx < s) || (l.ny > 1 && l.sy < s) || (l.nz > 1 && l.sz < s) ||
+         (!geo.walls_x && l.sx < s) || (!geo.walls_y && l.sy < s);
+}
+}  // namespace
+
+std::int64_t lattice_capacity(const Geometry& geo, double plate_reach) {
+  const Lattice l = lattice(geo, 1, plate_reach);
+  if (overlapping(geo, l)) return 0;
+  if (l.max_layers == std::numeric_limits<std::int64_t>::max()) return l.max_layers;
+  return l.nx * l.ny * l.max_layers;
+}
+
+Snapshot random_initial_state(const Geometry& geo, std::int64_t n, std::uint64_t seed,
+                              double rms_speed, double plate_reach) {
+  if (n <= 0) throw std::invalid_argument("the number of grains must be positive");
+  const double s = geo.sigma;
+  const Lattice l = lattice(geo, n, plate_reach);
+  const std::int64_t nx = l.nx, ny = l.ny, nz = l.nz;
+  const double sx = l.sx, sy = l.sy, sz = l.sz, z0 = l.z0;
+  if (overlapping(geo, l))
     throw std::invalid_argument(fmt::format(
         "{} grains do not fit without overlap in the {} x {} box", n, geo.Lx, geo.Ly));
-  const double z0 = bulk ? 0.5 * sz : plate_reach + 0.5 * s + 0.05 * s;
-  if (geo.lid > 0 && z0 + (nz - 1) * sz + 0.5 * s > geo.lid - plate_reach)
+  if (geo.Lz <= 0 && nz > l.max_layers)
     throw std::invalid_argument(fmt::format(
-        "{} grains do not fit below the lid at height {} (they need {:.2f})", n, geo.lid,
-        z0 + (nz - 1) * sz + 0.5 * s + plate_reach));
+        "{} grains do not fit between the plate and the lid at height {}: at most {} ({} layers of {} x {})",
+        n, geo.lid, l.nx * l.ny * l.max_layers, l.max_layers, nx, ny));
 
   Random rng(seed);
   auto jitter = [&](double sp) { return std::max(0.0, 0.5 * (sp - s) * 0.95); };

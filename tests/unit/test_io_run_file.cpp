@@ -198,7 +198,7 @@ TEST(run_file, StagesOrTopLevelCyclesRequiredButNotBoth) {
   error_of("", {"no stages", "[[stage]]", "cycles"});
   error_of("[system]\nN = 10\n", {"no stages"});
   error_of("cycles = 10\n[[stage]]\ncycles = 5\n", {"run.toml:1", "cycles", "[[stage]]", "cannot both"});
-  error_of("cycles = 0\n", {"cycles = 0 is out of range: allowed >= 1"});
+  error_of("cycles = 0\n", {"cycles = 0 is out of range: allowed [1, 1000000000]"});
   error_of("[stage]\ncycles = 5\n", {"stage must be an array of tables", "[[stage]]"});
 }
 
@@ -301,7 +301,7 @@ TEST(run_file, DriveKeysInBothForms) {
 
   // The defaults are in the (Gamma, fstar) form, so the (A, f) form needs both keys.
   error_of("cycles = 1\n[drive]\nA = 1.2\n", {"drive.A is given without drive.f", "needs both"});
-  error_of("cycles = 1\n[drive]\nGamma = 0\n", {"drive.Gamma = 0 is out of range: allowed > 0"});
+  error_of("cycles = 1\n[drive]\nGamma = 0\n", {"drive.Gamma = 0 is out of range: allowed (0, 1000]"});
   error_of("cycles = 1\n[drive]\nA = -1\nf = 1\n", {"drive.A = -1 is out of range: allowed >= 0"});
 }
 
@@ -377,14 +377,14 @@ TEST(run_file, OutOfRangeValuesNameKeyAndRange) {
   const std::vector<RangeCase> cases = {
       {"[grains]\ne0 = 1.3", "grains.e0", "grains.e0 = 1.3 is out of range: allowed [0, 1]"},
       {"[plate]\nbeta0 = -2", "plate.beta0", "plate.beta0 = -2 is out of range: allowed [-1, 1]"},
-      {"[grains]\nmu = -0.1", "grains.mu", "grains.mu = -0.1 is out of range: allowed >= 0"},
+      {"[grains]\nmu = -0.1", "grains.mu", "grains.mu = -0.1 is out of range: allowed [0, 1000]"},
       {"[sidewalls]\ntc = -1", "sidewalls.tc", "sidewalls.tc = -1 is out of range: allowed >= 0"},
-      {"[system]\nN = 0", "system.N", "system.N = 0 is out of range: allowed > 0"},
+      {"[system]\nN = 0", "system.N", "system.N = 0 is out of range: allowed [1, 100000000]"},
       {"[system]\nLx = -1", "system.Lx", "system.Lx = -1 is out of range: allowed > 0"},
       {"[system]\nLx = 2", "system.Lx", "system.Lx = 2 is out of range: allowed >= 3 when x is periodic"},
       {"[system]\nLy = 2.5\nwalls = \"x\"", "system.Ly",
        "system.Ly = 2.5 is out of range: allowed >= 3 when y is periodic"},
-      {"[system]\nK = 0", "system.K", "system.K = 0 is out of range: allowed (0, 1]"},
+      {"[system]\nK = 0", "system.K", "system.K = 0 is out of range: allowed [0.001, 1]"},
       {"[system]\nseed = -1", "system.seed", "system.seed = -1 is out of range: allowed >= 0"},
       {"[system]\nwalls = \"z\"", "system.walls",
        "system.walls = \"z\" is not allowed: allowed \"none\" | \"x\" | \"y\" | \"xy\""},
@@ -394,11 +394,11 @@ TEST(run_file, OutOfRangeValuesNameKeyAndRange) {
       {"[output]\nstrobe_phase = 1.0", "output.strobe_phase",
        "output.strobe_phase = 1 is out of range: allowed [0, 1)"},
       {"[output]\nstrobe_every = 0", "output.strobe_every",
-       "output.strobe_every = 0 is out of range: allowed >= 1"},
-      {"[output]\ngsd_every = -2", "output.gsd_every", "output.gsd_every = -2 is out of range: allowed >= 0"},
+       "output.strobe_every = 0 is out of range: allowed [1, 1000000000]"},
+      {"[output]\ngsd_every = -2", "output.gsd_every", "output.gsd_every = -2 is out of range: allowed [0, 1000000000]"},
       {"[output]\ndz = 0", "output.dz", "output.dz = 0 is out of range: allowed > 0"},
       {"[output]\nfield_phases = 0", "output.field_phases",
-       "output.field_phases = 0 is out of range: allowed >= 1"},
+       "output.field_phases = 0 is out of range: allowed [1, 1000]"},
   };
   for (const auto& c : cases) {
     const std::string text = "cycles = 1\n" + c.text + "\n";
@@ -410,7 +410,7 @@ TEST(run_file, OutOfRangeValuesNameKeyAndRange) {
   // Ranges are checked in stages too, with the stage's path.
   error_of("[[stage]]\ncycles = 1\n[stage.grains]\ne0 = 1.3\n",
            {"stage.1.grains.e0 = 1.3 is out of range: allowed [0, 1]"});
-  error_of("[[stage]]\ncycles = 0\n", {"stage.1.cycles = 0 is out of range: allowed >= 1"});
+  error_of("[[stage]]\ncycles = 0\n", {"stage.1.cycles = 0 is out of range: allowed [1, 1000000000]"});
 }
 
 // Invalid TOML is a ConfigError with the source, line and column.
@@ -583,7 +583,7 @@ TEST(run_file, RampRefusals) {
            {"is not a parameter a ramp can change"});
   error_of(ramp("key = \"drive.Gamma\", from = 3.5, to = 2.1"), {"stage.1.ramp.step is required"});
   error_of(ramp("key = \"drive.Gamma\", from = 1.0, to = -1.0, step = -0.5"),
-           {"stage.1.ramp takes drive.Gamma to 0, which is out of range: allowed > 0"});
+           {"stage.1.ramp takes drive.Gamma to 0, which is out of range: allowed (0, 1000]"});
   error_of(ramp("key = \"grains.e0\", from = 0, to = 1, step = 1e-6"), {"gives", "stages: at most 10000"});
   error_of(
       "[[stage]]\ncycles = 1\nramp = { key = \"drive.Gamma\", from = 3, to = 2, step = -0.5 }\n"
