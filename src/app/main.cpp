@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "app/commands.hpp"
+#include "io/dir_lock.hpp"
 #include "io/run_file.hpp"
 #include "sim/engine.hpp"
 
@@ -69,7 +70,19 @@ int main(int argc, char** argv) {
   sweep_cmd->add_flag("--no-plots", sweep.no_plots, "do not make phase-diagram.png and wavelength.png");
   sweep_cmd->add_flag("-q,--quiet", sweep.quiet, "no progress lines on the terminal (they still go to DIR/sweep.log)");
 
-  CLI11_PARSE(cli, argc, argv);
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return cli.exit(e);
+  } catch (const CLI::ParseError& e) {  // every usage error is bad input
+    fmt::print(stderr, "oscillon: error: {} (see oscillon {}--help)\n", e.what(),
+               cli.get_subcommands().empty() ? "" : cli.get_subcommands().front()->get_name() + " ");
+    return kExitBadInput;
+  }
   try {
     if (*resume_cmd) return resume_command(resume_dir, resume_quiet);
     if (*check_cmd) return check_command(check_file, check_overrides);
@@ -79,6 +92,9 @@ int main(int argc, char** argv) {
     if (*run_cmd) return run_command(run);  // without a file: the built-in demo
     fmt::print("{}", cli.help());
     return kExitOk;
+  } catch (const osc::io::DirBusy& e) {  // another process runs in the directory
+    fmt::print(stderr, "oscillon: error: {}\n", e.what());
+    return kExitBadInput;
   } catch (const osc::io::ConfigError& e) {
     fmt::print(stderr, "oscillon: error: {}\n", e.what());
     return kExitBadInput;

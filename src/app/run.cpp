@@ -10,6 +10,7 @@
 #include "app/commands.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
+#include "io/dir_lock.hpp"
 #include "io/run_file.hpp"
 #include "output/images.hpp"
 #include "output/run_directory.hpp"
@@ -43,15 +44,25 @@ int execute(output::Session& session, sim::Engine& engine, sim::RunPosition pos,
   const output::RunDirectory& dir = session.dir;
   sim::Simulation sim(session.config, engine, pos);
   for (auto& o : session.observers) sim.add_observer(o.get());
+  for (const auto& n : session.notes) log.error(n);
   session.status("running", pos);
   install_signal_handlers();
   sim::Simulation::Outcome outcome;
   try {
     outcome = sim.run([] { return g_stop_signal.load() != 0; });
   } catch (const std::exception& e) {  // the dynamics could not go on (or an I/O error)
-    session.status("failed", sim.position());
-    log(fmt::format("error at cycle {}: {} (the last checkpoint is still valid)", sim.position().cycle,
-                    e.what()));
+    // The first error is the one reported; writing the status may fail the same way (a full disk).
+    const std::string what = e.what();
+    log.error(fmt::format("at cycle {}: {} ({})", sim.position().cycle, what,
+                          fs::exists(dir.checkpoint())
+                              ? "the last checkpoint is still valid: continue with oscillon resume " + dir.dir +
+                                    " once the cause is removed"
+                              : "no checkpoint was written yet: start again with oscillon run --force"));
+    try {
+      session.status("failed", sim.position(), what);
+    } catch (const std::exception& s) {
+      log.error(fmt::format("status.json could not record the failure either: {}", s.what()));
+    }
     return kExitError;
   }
   const auto& c = engine.counters();
@@ -95,6 +106,8 @@ int run_command(const RunOptions& o) {
                           : o.run_file.empty() ? std::string("runs/demo")
                                                : "runs/" + fs::path(o.run_file).stem().string();
   const output::RunDirectory d{dir};
+  fs::create_directories(dir);
+  const io::DirLock lock(dir);  // before anything in it is removed: --force never hits a running run
   const std::string toml = output::start_run_directory(d, config, o.run_file.empty() ? "built-in demo" : o.run_file,
                                                        o.overrides, o.force);
 
@@ -105,22 +118,34 @@ int run_command(const RunOptions& o) {
   log(fmt::format("oscillon {} ({}): {} grains, {} x {} box, H = {:.3f}, {} stages, {} -> {}", OSC_VERSION,
                   OSC_GIT_COMMIT, config.system.N, config.system.Lx, config.system.Ly,
                   sim::layer_depth(config.system), config.stages.size(), o.run_file.empty() ? "demo" : o.run_file, dir));
-  sim::Engine engine(sim::geometry_of(config.system), sim::materials_of(config.stages.front().params),
-                     physics::Drive(A, f), start);
-  output::Session session(dir, config, toml, true, o.quiet);
-  return execute(session, engine, {}, log);
+  try {
+    sim::Engine engine(sim::geometry_of(config.system), sim::materials_of(config.stages.front().params),
+                       physics::Drive(A, f), start);
+    output::Session session(dir, config, toml, true, o.quiet);
+    return execute(session, engine, {}, log);
+  } catch (const std::exception& e) {  // before the first cycle: recorded, so that a sweep does not retry it
+    log.error(e.what());
+    try {
+      output::write_status(d, "failed", {}, 0.0, {}, e.what());
+    } catch (const std::exception&) {
+    }
+    return kExitError;
+  }
 }
 
 int resume_command(const std::string& dir, bool quiet) {
   const output::RunDirectory d{dir};
   if (!fs::exists(d.config_toml())) throw std::runtime_error(dir + " is not a run directory (no config.toml)");
   const std::string toml = io::read_file(d.config_toml());
+  const io::DirLock lock(dir);  // held until the session ends: one process per run directory
   const RunConfig config = io::parse_run_file(toml, {}, d.config_toml());
   if (!fs::exists(d.checkpoint()))
     throw std::runtime_error(fmt::format("{} has no checkpoint yet: start it again with oscillon run --force", dir));
-  const io::Checkpoint ck = io::read_checkpoint(d.checkpoint());
+  const io::Checkpoint ck = io::read_checkpoint(d.checkpoint());  // checksum verified
   if (ck.config_toml != toml)
     throw std::runtime_error(d.checkpoint() + " belongs to a different configuration than " + d.config_toml());
+  io::validate_checkpoint(ck, config, d.checkpoint());
+  const std::string previous = output::previous_state(d);
   std::int64_t total = 0;
   for (const auto& s : config.stages) total += s.cycles;
   output::Log log(d.log(), quiet);
@@ -128,6 +153,9 @@ int resume_command(const std::string& dir, bool quiet) {
     log(fmt::format("{} already finished ({} cycles)", dir, total));
     return kExitOk;
   }
+  if (previous == "running")  // we hold the lock, so no process is running it: it died without a word
+    log(fmt::format("status.json said running, but no process holds {}: the previous session ended without "
+                    "recording it (killed, or the machine stopped)", dir));
   log(fmt::format("resuming {} at cycle {} of {}", dir, ck.position.cycle, total));
   sim::Engine engine = io::restore_engine(ck, sim::geometry_of(config.system),
                                           sim::materials_of(config.stages.at(ck.position.stage).params));

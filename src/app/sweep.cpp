@@ -310,8 +310,9 @@ class PointRunner {
       }
       const double wall = std::chrono::duration<double>(Clock::now() - it->start).count();
       const int rc = r < 0 ? -1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      const int signal = r > 0 && WIFSIGNALED(status) ? WTERMSIG(status) : 0;
       ::close(it->lock_fd);
-      out.push_back(classify(it->point, rc, wall));
+      out.push_back(classify(it->point, rc, signal, wall));
       it = children_.erase(it);
     }
     return out;
@@ -351,7 +352,8 @@ class PointRunner {
     int lock_fd;
   };
 
-  Outcome classify(std::size_t i, int rc, double wall) const {
+  // rc: the exit status, 128 + the signal's number for a process killed by `signal` (else 0).
+  Outcome classify(std::size_t i, int rc, int signal, double wall) const {
     const std::string name = sweep_.points[i].name;
     const std::string run_dir = dir_.point(name);
     const PointState state = sweep::point_state(run_dir);
@@ -361,8 +363,11 @@ class PointRunner {
       return {i, Result::Stopped, wall, {}};
     std::string msg = last_line(dir_.point_log(name));
     if (msg.empty()) msg = last_line(run_dir + "/log.txt");
-    return {i, Result::Error, wall,
-            fmt::format("exit status {}{}", rc, msg.empty() ? "" : ": " + msg)};
+    const char* abbrev = signal != 0 ? ::sigabbrev_np(signal) : nullptr;
+    const std::string how = signal == 0        ? fmt::format("exit status {}", rc)
+                            : abbrev != nullptr ? fmt::format("killed by SIG{}", abbrev)
+                                                : fmt::format("killed by signal {}", signal);
+    return {i, Result::Error, wall, fmt::format("{}{}", how, msg.empty() ? "" : ": " + msg)};
   }
 
   const Sweep& sweep_;
@@ -1030,7 +1035,7 @@ int sweep_command(const SweepOptions& o) {
                      "{}",
                      sweep.source, total, total == 1 ? "" : "s", o.point >= 0 ? fmt::format(" (point {})", o.point) : "",
                      dir.dir, count(PointState::Finished),
-                     count(PointState::Running) + count(PointState::Stopped),
+                     count(PointState::Running) + count(PointState::Interrupted) + count(PointState::Stopped),
                      count(PointState::Absent) + count(PointState::Fresh), count(PointState::Failed),
                      size > 1 ? fmt::format("{} MPI ranks, one point each at a time", size)
                               : fmt::format("{} at a time", parallel)));

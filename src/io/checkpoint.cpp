@@ -1,15 +1,25 @@
 #include "io/checkpoint.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "io/atomic_file.hpp"
+#include "io/checksum.hpp"
+#include "physics/drive.hpp"
+#include "sim/setup.hpp"
+#include "sim/state_check.hpp"
 
 namespace osc::io {
 
 namespace {
-constexpr char kMagic[8] = {'O', 'S', 'C', 'C', 'K', 'P', 'T', '1'};
+// Format 2: magic, payload, CRC-32 of magic and payload (little-endian uint32). Format 1 had no
+// checksum.
+constexpr char kMagic[8] = {'O', 'S', 'C', 'C', 'K', 'P', 'T', '2'};
+constexpr std::size_t kMagicStem = 7;  // "OSCCKPT": the version is the last byte
 
 class Writer {
  public:
@@ -53,14 +63,14 @@ class Reader {
   }
   std::vector<Vec3> vec3s() {
     const auto n = pod<std::uint64_t>();
-    need(n * 24);
+    if (n > (b_.size() - at_) / 24) need(b_.size() + 1);
     std::vector<Vec3> v(n);
     for (auto& x : v) { x.x = pod<double>(); x.y = pod<double>(); x.z = pod<double>(); }
     return v;
   }
   std::vector<double> doubles() {
     const auto n = pod<std::uint64_t>();
-    need(n * 8);
+    if (n > (b_.size() - at_) / 8) need(b_.size() + 1);
     std::vector<double> v(n);
     for (auto& x : v) x = pod<double>();
     return v;
@@ -69,7 +79,7 @@ class Reader {
 
  private:
   void need(std::size_t n) const {
-    if (at_ + n > b_.size()) throw std::runtime_error("checkpoint " + path_ + " is truncated");
+    if (n > b_.size() - at_) throw std::runtime_error("checkpoint " + path_ + " is truncated");
   }
   std::string b_;
   std::string path_;
@@ -121,15 +131,30 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
     w.str(name);
     w.str(state);
   }
+  w.pod(crc32(w.bytes()));
   atomic_write_file(path, w.bytes());
 }
 
 Checkpoint read_checkpoint(const std::string& path) {
   if (!std::filesystem::exists(path)) throw std::runtime_error("cannot open checkpoint " + path);
   const std::string bytes = read_file(path);
-  if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
+  if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, kMagicStem) != 0)
     throw std::runtime_error(path + " is not an oscillon checkpoint");
-  Reader r(bytes.substr(sizeof(kMagic)), path);
+  if (bytes[kMagicStem] != kMagic[kMagicStem])
+    throw std::runtime_error(fmt::format(
+        "{} is a checkpoint of format {} (an older or newer oscillon); this oscillon reads format {}, with a "
+        "checksum: the run cannot be resumed by this version (start it again with oscillon run --force)",
+        path, bytes[kMagicStem], kMagic[kMagicStem]));
+  std::uint32_t stored = 0;
+  if (bytes.size() < sizeof(kMagic) + sizeof stored)
+    throw std::runtime_error("checkpoint " + path + " is truncated");
+  std::memcpy(&stored, bytes.data() + bytes.size() - sizeof stored, sizeof stored);
+  const std::uint32_t computed = crc32(std::string_view(bytes).substr(0, bytes.size() - sizeof stored));
+  if (stored != computed)
+    throw std::runtime_error(fmt::format(
+        "checkpoint {} is damaged or truncated: its CRC-32 is {:08x}, its contents give {:08x} ({} bytes)", path,
+        stored, computed, bytes.size()));
+  Reader r(bytes.substr(sizeof(kMagic), bytes.size() - sizeof(kMagic) - sizeof stored), path);
   Checkpoint c;
   c.config_toml = r.str();
   c.position.stage = r.pod<std::int32_t>();
@@ -157,6 +182,50 @@ Checkpoint read_checkpoint(const std::string& path) {
     throw std::runtime_error("checkpoint " + path + " is inconsistent");
   c.state.time = c.time;
   return c;
+}
+
+void validate_checkpoint(const Checkpoint& c, const RunConfig& config, const std::string& path) {
+  const auto fail = [&](const std::string& what) {
+    throw std::runtime_error(fmt::format("checkpoint {} is not a state of this run: {}", path, what));
+  };
+  const auto n_stages = static_cast<std::int64_t>(config.stages.size());
+  const sim::RunPosition& p = c.position;
+  if (p.stage < 0 || p.stage >= n_stages)
+    fail(fmt::format("stage index {} (the run has stages 0 to {})", p.stage, n_stages - 1));
+  const Stage& stage = config.stages[static_cast<std::size_t>(p.stage)];
+  if (p.stage_cycle < 0 || p.stage_cycle > stage.cycles)
+    fail(fmt::format("cycle {} of stage {} '{}', which has {} cycles", p.stage_cycle, p.stage + 1, stage.name,
+                     stage.cycles));
+  std::int64_t before = 0;
+  for (std::int32_t k = 0; k < p.stage; ++k) before += config.stages[static_cast<std::size_t>(k)].cycles;
+  if (p.cycle != before + p.stage_cycle)
+    fail(fmt::format("cycle {} is not cycle {} of stage {} '{}' (which starts at cycle {})", p.cycle, p.stage_cycle,
+                     p.stage + 1, stage.name, before));
+  if (static_cast<std::int64_t>(c.state.r.size()) != config.system.N)
+    fail(fmt::format("it holds {} grains, the run {} (system.N)", c.state.r.size(), config.system.N));
+  if (!c.last_collision.empty() && c.last_collision.size() != c.state.r.size())
+    fail(fmt::format("{} collision clocks for {} grains", c.last_collision.size(), c.state.r.size()));
+  // The drive is the stage's, or at the start of a stage the previous one's (not applied yet).
+  const double H = sim::layer_depth(config.system);
+  const auto drive_of = [&](std::int32_t k) {
+    return sim::amplitude_frequency(config.stages[static_cast<std::size_t>(k)].params.drive, H, config.system.gravity);
+  };
+  const std::pair<double, double> saved{c.A, c.f};
+  if (saved != drive_of(p.stage) && !(p.stage_cycle == 0 && p.stage > 0 && saved == drive_of(p.stage - 1)))
+    fail(fmt::format("its drive (A = {}, f = {}) is not that of stage {} '{}'", c.A, c.f, p.stage + 1, stage.name));
+  for (double x : {c.time, c.t_ref, c.phase_ref})
+    if (!std::isfinite(x)) fail("its clock or drive phase is not finite");
+
+  sim::StateCheck opt;
+  opt.plate_z = physics::Drive(c.A, c.f, c.t_ref, c.phase_ref).z(c.time);
+  Snapshot s = c.state;
+  s.time = c.time;
+  const auto problems = sim::state_problems(s, sim::geometry_of(config.system), opt);
+  if (!problems.empty()) {
+    std::string all;
+    for (const auto& line : problems) all += "\n  " + line;
+    fail("its grains are not a physical state of the run's box:" + all);
+  }
 }
 
 }  // namespace osc::io

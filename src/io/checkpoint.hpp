@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config.hpp"
 #include "core/snapshot.hpp"
 #include "sim/engine.hpp"
 #include "sim/observer.hpp"
@@ -28,8 +29,16 @@ Checkpoint capture(const sim::Engine& engine, const sim::RunPosition& pos, const
 // Rebuild the engine exactly as it was when captured.
 sim::Engine restore_engine(const Checkpoint& c, const sim::Geometry& geometry, const sim::Materials& materials);
 
+// Format 2: "OSCCKPT2", the fields in the order of Checkpoint, a CRC-32 of everything before it.
 void write_checkpoint(const std::string& path, const Checkpoint& c);
-// Throws std::runtime_error naming the path if the file is missing, truncated or not a checkpoint.
+// Throws std::runtime_error naming the path if the file is missing, truncated, damaged (its
+// checksum does not match), of another format version, or not a checkpoint.
 Checkpoint read_checkpoint(const std::string& path);
+
+// Throws std::runtime_error naming the path and what is wrong if `c` is not a state of the run
+// `config` at a cycle boundary: stage and cycle within the stages (and consistent), N, the
+// drive of its stage, and the grains (sim::state_problems: finite, inside the box, between
+// plate and lid, no overlap).
+void validate_checkpoint(const Checkpoint& c, const RunConfig& config, const std::string& path);
 
 }  // namespace osc::io

@@ -10,7 +10,7 @@
 // Where a float is expected an integer is accepted (Lx = 200); an integer key refuses a float.
 //
 //   [system]
-//   N = 8900              integer > 0            number of grains
+//   N = 8900              integer in [1, 1e8]    number of grains
 //   depth = 0.0           float >= 0             layer depth at rest H [sigma];
 //                                                0 = derived, H = N (pi/6) / (0.58 Lx Ly)
 //   Lx = 200.0            float > 0              box length in x; >= 3 when x is periodic
@@ -19,8 +19,8 @@
 //   walls = "none"        "none" | "x" | "y" | "xy"   rigid sidewalls (else periodic)
 //   lid = 0.0             float >= 0             lid height above the plate; 0 = no lid
 //   diameter = 1.0        float > 0              grain diameter
-//   K = 0.4               float in (0, 1]        4 I / (m sigma^2)
-//   gravity = 1.0         float > 0
+//   K = 0.4               float in [0.001, 1]    4 I / (m sigma^2)
+//   gravity = 1.0         float in [1e-6, 1e6]
 //   initial_speed = 5.0   float >= 0             rms speed of the random initial velocities
 //   initial_state = ""    string                 checkpoint to start from; "" = random
 //
@@ -54,6 +54,27 @@
 //   envelope_dz = 1.0     float > 0              vertical coarse-graining of the envelope [sigma]
 //   dz = 0.5              float > 0              slab thickness of the hydrodynamic fields [sigma]
 //   field_phases = 20     integer >= 1           drive-phase bins per cycle
+//
+// Limits. Besides each key's range above (where the tables in run_file.cpp give a maximum, e.g.
+// N <= 1e8, K >= 1e-3, gravity in [1e-6, 1e6], Gamma <= 1000, mu <= 1000, field_phases <= 1000,
+// cycles and every *_every <= 1e9), a run file is refused, naming the key and the range, when the
+// keys together ask for more than the engine can do (osc::io::limits holds the numbers):
+//   Lx / diameter, Ly / diameter   in [3, 1e6] when periodic, [1, 1e6] with sidewalls (the cell
+//                                  grid's 27-cell neighbourhood; positions in double precision)
+//   (Lx / diameter) (Ly / diameter) <= 1e8     cells of one layer of the cell grid
+//   lid                            0 or <= 1e6 diameters; the grains must fit between plate and
+//                                  lid at t = 0 (plate at its mid-point): at most the sites of a
+//                                  simple-cubic lattice of spacing 1.05 diameters in that gap
+//   initial_speed                  <= 1e3 sqrt(gravity diameter)
+//   every stage's drive            f <= 1e3 sqrt(gravity / diameter), A <= 1e4 diameters and
+//                                  A 2 pi f <= 1e3 sqrt(gravity diameter) (the plate solver's
+//                                  certified steps; from (Gamma, fstar) through H and gravity)
+//   the stages' cycles together    <= 1e9
+//   output.grid, envelope_grid     2 to 1e6 columns of the box (round(Lx / grid) round(Ly / grid))
+//   output.dz                      field_phases x ceil(200 sigma / dz) <= 1e6 bins (the
+//                                  hydrodynamic profiles reach 200 sigma above the plate)
+//   output.envelope_dz             envelope columns x 200 sigma / envelope_dz <= 1e7 bins
+// Stage names (ramp-expanded ones included) must be unique: each names its hydro/<name> group.
 //
 // Stages. A run is a sequence of stages, given EITHER as [[stage]] tables OR (exactly one of
 // the two, else an error) as a top-level `cycles = <integer >= 1>`, which makes one stage

@@ -1,5 +1,7 @@
 #include "output/recorders.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstring>
 #include <type_traits>
@@ -216,6 +218,10 @@ std::string TrajectoryWriter::save_state() const {
 
 void TrajectoryWriter::restore_state(std::string_view state) {
   const auto n = load_counts(state);
+  if (gsd_ && !n.empty() && gsd_->frames() < n[0])
+    lost_ = fmt::format("{} holds {} frames, the checkpoint recorded {}: frames {} to {} are lost (the file was "
+                        "truncated); the run continues, appending after frame {}",
+                        path_, gsd_->frames(), n[0], gsd_->frames(), n[0] - 1, gsd_->frames() - 1);
   if (gsd_ && !n.empty() && gsd_->frames() > n[0]) {
     gsd_.reset();
     gsd_.emplace(io::GsdWriter::open_append(path_, n[0]));

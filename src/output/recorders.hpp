@@ -92,9 +92,13 @@ class TrajectoryWriter : public sim::Observer {
   std::string name() const override { return "gsd"; }
   std::string save_state() const override;
   void restore_state(std::string_view state) override;
+  // After restore_state: what was lost when the file held fewer frames than the checkpoint
+  // recorded (a truncated trajectory.gsd); empty when nothing was.
+  const std::string& lost() const { return lost_; }
 
  private:
   std::string path_;
+  std::string lost_;
   std::int64_t every_;
   double phase_;
   std::optional<io::GsdWriter> gsd_;

@@ -14,23 +14,27 @@
 #include "output/recorders.hpp"
 #include "sim/initial.hpp"
 #include "sim/setup.hpp"
+#include "sim/state_check.hpp"
 
 namespace osc::output {
 
 namespace fs = std::filesystem;
 
-void Log::operator()(const std::string& msg) {
+void Log::write(const std::string& msg, bool to_terminal) {
   std::time_t now = std::time(nullptr);
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M:%S", std::localtime(&now));
   file_ << stamp << "  " << msg << '\n';
   file_.flush();
-  if (!quiet_) fmt::print(stderr, "{}\n", msg);
+  if (to_terminal) fmt::print(stderr, "{}{}\n", quiet_ ? "oscillon: " : "", msg);
 }
 
-void write_status(const RunDirectory& d, const std::string& state, const sim::RunPosition& p, double wall_s) {
+void write_status(const RunDirectory& d, const std::string& state, const sim::RunPosition& p, double wall_s,
+                  const std::vector<std::string>& notes, const std::string& error) {
   nlohmann::json j{{"state", state}, {"stage", p.stage}, {"cycle", p.cycle},
                    {"wall_s", std::round(wall_s * 1000.0) / 1000.0}};
+  if (!notes.empty()) j["notes"] = notes;
+  if (!error.empty()) j["error"] = error;
   io::atomic_write_file(d.status(), j.dump(2) + "\n");
 }
 
@@ -44,6 +48,16 @@ double previous_wall_seconds(const RunDirectory& d) {
   return 0.0;
 }
 
+std::string previous_state(const RunDirectory& d) {
+  try {
+    if (!fs::exists(d.status())) return {};
+    const nlohmann::json j = nlohmann::json::parse(io::read_file(d.status()));
+    if (j.contains("state") && j["state"].is_string()) return j["state"].get<std::string>();
+  } catch (const std::exception&) {
+  }
+  return {};
+}
+
 Snapshot initial_state(const RunConfig& c) {
   const auto geo = sim::geometry_of(c.system);
   const auto [A, f] = sim::amplitude_frequency(c.stages.front().params.drive, sim::layer_depth(c.system),
@@ -53,13 +67,27 @@ Snapshot initial_state(const RunConfig& c) {
     return sim::random_initial_state(geo, c.system.N, c.system.seed, c.system.initial_speed, A);
   std::string path = c.system.initial_state;
   if (fs::is_directory(path)) path = RunDirectory{path}.checkpoint();
-  const io::Checkpoint ck = io::read_checkpoint(path);
+  io::Checkpoint ck;
+  try {
+    ck = io::read_checkpoint(path);
+  } catch (const std::exception& e) {
+    throw io::ConfigError(fmt::format("system.initial_state: {}", e.what()), "system.initial_state");
+  }
   if (static_cast<std::int64_t>(ck.state.r.size()) != c.system.N)
     throw io::ConfigError(fmt::format("system.initial_state {} holds {} grains but system.N = {}",
                                       path, ck.state.r.size(), c.system.N),
                           "system.N");
   Snapshot s = ck.state;
-  s.time = 0.0;
+  s.time = 0.0;  // the run starts at phase 0: the plate at its mid-point, z = 0
+  const auto problems = sim::state_problems(s, geo);
+  if (!problems.empty()) {
+    std::string all;
+    for (const auto& line : problems) all += "\n  " + line;
+    throw io::ConfigError(fmt::format("system.initial_state {} does not fit this run (system.Lx, system.Ly, "
+                                      "system.diameter, system.lid):{}",
+                                      path, all),
+                          "system.initial_state");
+  }
   return s;
 }
 
@@ -88,6 +116,7 @@ Session::Session(const std::string& d, RunConfig c, std::string toml, bool fresh
     : dir{d}, config(std::move(c)), config_toml(std::move(toml)), wall_before(wall_before_s) {
   const auto& out = config.output;
   results = std::make_unique<ResultsFile>(dir.results(), fresh);
+  notes = results->notes();
   auto series = std::make_unique<SeriesRecorder>(*results, static_cast<std::int32_t>(out.field_phases), fresh);
   auto strobe = std::make_unique<StrobeRecorder>(*results, out, config.system.Lx, config.system.Ly, fresh);
   auto gsd = std::make_unique<TrajectoryWriter>(dir.trajectory(), out.gsd_every, out.strobe_phase, fresh);
@@ -108,6 +137,7 @@ Session::Session(const std::string& d, RunConfig c, std::string toml, bool fresh
   for (sim::Observer* o : std::initializer_list<sim::Observer*>{series.get(), strobe.get(), gsd.get(), hydro.get()})
     ck->keep_state_of(o);
   checkpointer = ck.get();
+  trajectory = gsd.get();
   observers.push_back(std::move(series));
   observers.push_back(std::move(strobe));
   observers.push_back(std::move(gsd));
@@ -121,6 +151,7 @@ void Session::restore(const io::Checkpoint& ck) {
     const auto it = ck.observers.find(o->name());
     if (!o->name().empty() && it != ck.observers.end()) o->restore_state(it->second);
   }
+  if (!trajectory->lost().empty()) notes.push_back(trajectory->lost());
 }
 
 void Session::change_config(const RunConfig& c) {

@@ -13,6 +13,7 @@
 #include "core/snapshot.hpp"
 #include "io/checkpoint.hpp"
 #include "output/checkpointer.hpp"
+#include "output/recorders.hpp"
 #include "output/results_file.hpp"
 #include "sim/observer.hpp"
 
@@ -31,24 +32,33 @@ struct RunDirectory {
   std::string images() const { return dir + "/images"; }
 };
 
-// A log that goes to log.txt and, unless quiet, to stderr.
+// A log that goes to log.txt and, unless quiet, to stderr; errors reach stderr even when quiet.
 class Log {
  public:
   Log(const std::string& path, bool quiet) : file_(path, std::ios::app), quiet_(quiet) {}
-  void operator()(const std::string& msg);
+  void operator()(const std::string& msg) { write(msg, !quiet_); }
+  void error(const std::string& msg) { write("error: " + msg, true); }
 
  private:
+  void write(const std::string& msg, bool to_terminal);
   std::ofstream file_;
   bool quiet_;
 };
 
-// wall_s: seconds of wall-clock time the run has computed, summed over its sessions.
-void write_status(const RunDirectory& d, const std::string& state, const sim::RunPosition& p, double wall_s);
+// wall_s: seconds of wall-clock time the run has computed, summed over its sessions; notes:
+// what the session found wrong and reported (a damaged results copy, lost trajectory frames);
+// error: why it failed.
+void write_status(const RunDirectory& d, const std::string& state, const sim::RunPosition& p, double wall_s,
+                  const std::vector<std::string>& notes = {}, const std::string& error = {});
+
+// The state recorded in the run's status.json ("" when there is none or it cannot be read).
+std::string previous_state(const RunDirectory& d);
 
 // The wall_s of the run's status.json (0 when there is none).
 double previous_wall_seconds(const RunDirectory& d);
 
-// The initial state: random from the seed, or the grains of a saved checkpoint.
+// The initial state: random from the seed, or the grains of a saved checkpoint (verified, and
+// validated against the run: a ConfigError naming system.initial_state says what does not fit).
 Snapshot initial_state(const RunConfig& c);
 
 // A fresh run directory for `config`: refuses one that already holds a run unless `force`,
@@ -66,14 +76,16 @@ struct Session {
   std::unique_ptr<ResultsFile> results;
   std::vector<std::unique_ptr<sim::Observer>> observers;
   Checkpointer* checkpointer = nullptr;
+  TrajectoryWriter* trajectory = nullptr;
+  std::vector<std::string> notes;  // what was found wrong, for log and status.json
   double wall_before = 0.0;  // seconds computed by earlier sessions
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 
   double wall_seconds() const {
     return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   }
-  void status(const std::string& state, const sim::RunPosition& p) const {
-    write_status(dir, state, p, wall_seconds());
+  void status(const std::string& state, const sim::RunPosition& p, const std::string& error = {}) const {
+    write_status(dir, state, p, wall_seconds(), notes, error);
   }
 
   Session(const std::string& d, RunConfig c, std::string toml, bool fresh, bool quiet, double wall_before_s = 0.0);

@@ -1,11 +1,13 @@
 #include "sweep/sweep_dir.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <fmt/format.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
+#include <fstream>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -13,6 +15,7 @@
 #include <stdexcept>
 
 #include "io/atomic_file.hpp"
+#include "io/dir_lock.hpp"
 #include "output/run_directory.hpp"
 
 namespace osc::sweep {
@@ -39,12 +42,24 @@ const char* to_string(PointState s) {
     case PointState::Absent: return "absent";
     case PointState::Fresh: return "fresh";
     case PointState::Running: return "running";
+    case PointState::Interrupted: return "interrupted";
     case PointState::Stopped: return "stopped";
     case PointState::Finished: return "finished";
     case PointState::Failed: return "failed";
   }
   return "absent";
 }
+
+namespace {
+// Whether the process whose PID is in the run directory's lock file still exists (never takes
+// the lock: a probe could make a point's starting process fail). Unknown: alive.
+bool holder_alive(const std::string& run_dir) {
+  std::ifstream in(io::DirLock::path_in(run_dir));
+  long pid = 0;
+  if (!(in >> pid) || pid <= 0) return true;
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+}  // namespace
 
 PointState point_state(const std::string& point_dir) {
   const output::RunDirectory d{point_dir};
@@ -55,7 +70,9 @@ PointState point_state(const std::string& point_dir) {
   if (state == "finished") return PointState::Finished;
   if (state == "failed") return PointState::Failed;
   if (!fs::exists(d.checkpoint(), ec)) return PointState::Fresh;
-  return state == "running" ? PointState::Running : PointState::Stopped;
+  if (state == "interrupted") return PointState::Interrupted;
+  if (state != "running") return PointState::Stopped;
+  return holder_alive(point_dir) ? PointState::Running : PointState::Interrupted;
 }
 
 double point_wall_seconds(const std::string& point_dir) {

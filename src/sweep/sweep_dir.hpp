@@ -29,13 +29,17 @@ struct SweepDirectory {
 // Where a point's run directory stands:
 //   Absent   no config.toml: nothing has run (`oscillon run`)
 //   Fresh    config.toml but no checkpoint.bin: stopped before its first checkpoint (`run --force`)
-//   Running  status.json says running (the process is at work, or was killed: `resume`)
+//   Running  status.json says running and the process that holds the run directory (the PID in
+//            its .lock, see io/dir_lock.hpp) is alive
+//   Interrupted  status.json says running or interrupted, but that process is gone (killed:
+//            `resume`)
 //   Stopped  stopped by a signal with a checkpoint (`resume`)
 //   Finished status.json says finished: skipped
-//   Failed   status.json says failed (the dynamics could not go on): not retried, a resumed
-//            run would fail the same way
-enum class PointState { Absent, Fresh, Running, Stopped, Finished, Failed };
-const char* to_string(PointState s);  // "absent", "fresh", "running", "stopped", "finished", "failed"
+//   Failed   status.json says failed (the dynamics could not go on, or the run was refused before
+//            its first checkpoint): not retried, a resumed run would fail the same way
+enum class PointState { Absent, Fresh, Running, Interrupted, Stopped, Finished, Failed };
+// "absent", "fresh", "running", "interrupted", "stopped", "finished", "failed"
+const char* to_string(PointState s);
 PointState point_state(const std::string& point_dir);
 
 // status.json's wall_s: seconds the run has computed over all its sessions; NaN when unknown.

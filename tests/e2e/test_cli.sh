@@ -180,7 +180,7 @@ PYEOF
 $PY - "$work/ref/checkpoint.bin" "$work/from/trajectory.gsd" <<'PYEOF' && pass "a run starts from another run's checkpoint" || fail "initial_state"
 import struct, sys, numpy as np, gsd.hoomd
 b = open(sys.argv[1], "rb").read()
-assert b[:8] == b"OSCCKPT1"
+assert b[:8] == b"OSCCKPT2"  # format 2: a CRC-32 at the end
 at = 8
 (n,) = struct.unpack_from("<Q", b, at); at += 8 + n            # config text
 at += 4 + 8 + 8 + 5 * 8 + 6 * 8 + 3 * 8                        # position, drive, counters
