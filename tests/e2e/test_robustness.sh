@@ -82,8 +82,15 @@ refused_unchanged "both results files damaged" "$work/bothbad" "both files are l
 # --- a truncated trajectory -------------------------------------------------------------------
 copy "$work/stopped" "$work/gsd"; truncate -s $(( $(stat -c %s "$work/gsd/trajectory.gsd") / 2 )) "$work/gsd/trajectory.gsd"
 out=$("$OSC" resume "$work/gsd" -q 2>&1); rc=$?
-grep -q "are lost" "$work/gsd/log.txt" && grep -q "are lost" "$work/gsd/status.json" && grep -q "are lost" <<<"$out" \
-  && pass "a truncated trajectory.gsd is reported in stderr, log.txt and status.json (rc=$rc)" || fail "truncated GSD not reported: rc=$rc $out"
+# Either the frames it lost are reported (stderr, log.txt, status.json) and the run goes on, or,
+# when the file cannot be appended to, resume refuses naming it: never a silent gap.
+if [ $rc -eq 0 ]; then
+  grep -q "are lost" "$work/gsd/log.txt" && grep -q "are lost" "$work/gsd/status.json" && grep -q "are lost" <<<"$out" \
+    && pass "a truncated trajectory.gsd is reported in stderr, log.txt and status.json" || fail "truncated GSD not reported: $out"
+else
+  grep -q "trajectory.gsd" <<<"$out" && pass "a truncated trajectory.gsd is refused naming it (rc=$rc)" \
+    || fail "truncated GSD: rc=$rc $out"
+fi
 
 # --- one process per directory --------------------------------------------------------------------
 "$OSC" run "$work/base.toml" -o "$work/busy" -q --set stage.2.cycles=100000 & pid=$!

@@ -171,7 +171,7 @@ TEST(sweep_file, BadAxisKeysAreRefusedNamingTheKeyAndLine) {
   m = refusal("\"stage.9.cycles\" = [1, 2]\n");
   EXPECT_TRUE(contains(m, "there is no stage 9")) << m;
   m = refusal("\"drive.Gamma\" = [0, 3]\n", &key);
-  EXPECT_TRUE(contains(m, "s.toml:12: axis drive.Gamma=0: drive.Gamma = 0 is out of range: allowed > 0")) << m;
+  EXPECT_TRUE(contains(m, "s.toml:12: axis drive.Gamma=0: drive.Gamma = 0 is out of range: allowed (0, 1000]")) << m;
   EXPECT_EQ(key, "drive.Gamma");
   m = refusal("\"system.N\" = [1.5]\n");
   EXPECT_TRUE(contains(m, "system.N must be an integer")) << m;
