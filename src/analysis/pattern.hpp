@@ -1,88 +1,140 @@
 #pragma once
-// Pattern type and wavelength from the 2D power spectrum of a strobed height or column-density
-// field (Moon, Swift & Swinney 2004, Secs. IV B-C, Figs. 3-4: flat, stripes, squares, hexagons,
-// disordered "randomly moving peaks"). The usual analysis of this field's papers: the
-// azimuthally averaged spectrum S(k) gives the wavelength lambda = 2 pi / k*, and the angular
-// distribution of power on the k* ring gives the symmetry (for a real field P(k) = P(-k), so
-// stripes put 2 peaks on the ring, squares 4 and hexagons 6).
+// The pattern label of a strobed column density or height field: flat, stripes, squares,
+// hexagons, cellular (a disordered network of cells) or disordered (Moon, Swift & Swinney 2004,
+// Secs. IV B-C, Figs. 3-4; background in /work/shared/notes/patterns.md). One classifier, used
+// by the live /strobe recorder, `oscillon analyze`, `oscillon classify`, the sweep summary and
+// the paper report.
 //
-// Angular order parameters on the ring R = { k : |(|k| - k*)| <= ring_halfwidth dk }:
-//   psi_m = | sum_{k in R} P(k) e^{i m theta_k} | / sum_{k in R} P(k),   m = 2, 4, 6,
-// with theta_k the angle of k. Ideal values: stripes psi2 = psi4 = psi6 = 1; squares psi2 = 0,
-// psi4 = 1, psi6 = 0; hexagons psi2 = psi4 = 0, psi6 = 1; an isotropic ring gives all ~ 0.
+// Evidence (every number is reported in PatternInfo):
+//  1. The spectrum. With sidewalls the field's deviation from its mean is multiplied by a Tukey
+//     window along each walled axis (cosine tapers over 10% of the side at each end) before the
+//     FFT, and the power is divided by the window's mean square so that white noise keeps its
+//     level. k* is the peak of the azimuthally averaged spectrum between the longest wavelength
+//     (the box side; half of it along a walled axis) and 4 cells; lambda = 2 pi / k*. psi2, psi4,
+//     psi6 = the angular order of the power on the ring |k - k*| <= 1.5 dk (pattern.hpp of old:
+//     global, so a pattern of several domains has them low; kept as evidence).
+//  2. Flat or patterned, against the layer's own fluctuations. noise_variance v_n is the
+//     variance per cell of an unpatterned layer: for a column density the Poisson (shot-noise)
+//     value, the mean count per cell = N dx dy / (Lx Ly) (classify_column_density); for another
+//     field, given in the options or else estimated from the frame (median mode power away from
+//     the pattern's band, / ln 2: the median of an exponential variable). The pattern's variance
+//     var_p is the band power (|k - k*| <= 0.3 k*) above the noise's share of it (n_band v_n / N).
+//     A pattern cell (a peak or a hole, area A_c = (lambda / 2)^2) holds v_n A_c / (dx dy) of
+//     noise variance in its sum, so averaged over it the noise has rms sqrt(v_n dx dy / A_c):
+//     relative fluctuations 1 / sqrt(grains per pattern cell) for Poisson counts. The signal-to-
+//     noise ratio snr = sqrt(var_p) / sqrt(v_n dx dy / A_c); flat when snr < snr_min = 3 (three
+//     standard deviations of the cell-averaged noise).
+//  3. Local order, on the field smoothed with a Gaussian of width lambda / 8 (local_order.hpp):
+//     the peaks and the holes (extrema over a disc of radius lambda / 3 beyond 0.5 std; none
+//     within lambda / 4 of a wall), their nearest-neighbour bond order psi4 (4 neighbours) and
+//     psi6 (6 neighbours) averaged over those at least 0.75 lambda from the walls, and their mean
+//     nearest-neighbour distance a; the coherence of the orientation field (window lambda / 2);
+//     the cells (local_order.hpp: the cores on the side opposite the distribution's tail, of area
+//     (lambda/4)^2 ... 2 lambda^2) and the skewness of the smoothed field.
 //
-// Decision rule of classify_pattern (first match wins; thresholds in PatternOptions):
-//   1. flat        if rms / |mean| < flat_rms (rms = standard deviation of the field over the
-//                  cells; a field with mean 0 is flat only if rms = 0). Meant for non-negative
-//                  fields such as heights and column densities.
-//   2. disordered  if contrast < contrast_min: no mode stands out of the noise. contrast is the
-//                  largest mode power on the ring over the mean power of all k != 0 modes; for
-//                  white noise on N cells it is about ln(N/2) (~10 for 128 x 128), for a
-//                  pattern it is of order N times the fraction of the variance in the peak mode.
-//   3. stripes     if psi2 >= psi_min,
-//   4. squares     if psi4 >= psi_min,
-//   5. hexagons    if psi6 >= psi_min,
-//   6. disordered  otherwise (a ring without 2-, 4- or 6-fold order).
-// n_peaks (reported, not used by the rule) counts distinct peaks on the ring: the ring modes
-// with P >= peak_fraction * (largest ring power), grouped by angle (a gap larger than
-// min(1.5 dk / k*, pi/6) between angle-sorted neighbours separates two peaks; a closed
-// ring with no such gap counts 0).
-// A 1D profile (ny = 1) has only the modes +-k on the ring, so a periodic profile is "stripes".
+// Decision (first match wins). Each lattice threshold is halfway between the value of points
+// without order (Poisson points: psi4 0.44, psi6 0.38, local_order.hpp) and a perfect lattice
+// (1); the coherence threshold halfway between an isotropic field's (~0.2) and stripes' (1).
+//   flat       snr < 3
+//   stripes    coherence >= 0.6
+//   hexagons   the larger psi6 of peaks or holes >= 0.69, with a / lambda in [0.8, 1.6]
+//              (triangular lattice of peaks or holes: a = 2 lambda / sqrt 3)
+//   squares    the larger psi4 of peaks or holes >= 0.72, with a / lambda in [0.7, 1.4] (a = lambda)
+//              (when both lattices pass, the one further above its threshold, relative to 1)
+//   cellular   at least 4 cells, cell_fraction >= 0.5, and |skewness| >= 2 sqrt(6 / n_patches)
+//              (twice the standard error of the skewness of a Gaussian field sampled at
+//              n_patches = area / (lambda / 2)^2 independent patches: a thin network, not the
+//              symmetric blobs of a random field)
+//   disordered otherwise
+// confidence in [0.5, 1]: 0.5 at the threshold that decided, 1 far from it. For a lattice or
+// stripes: 0.5 + 0.5 (x - x_min) / (1 - x_min), times the patterned-ness min(1, snr / 6)
+// mapped the same way (0.5 + 0.5 clamp((snr - 3) / 3)); flat: 0.5 + 0.5 (1 - snr / 3);
+// cellular: 0.5 + 0.5 (cell_fraction - 0.5) / 0.5; disordered: 0.5 + 0.5 (1 - the largest of
+// x / x_min over the other labels' measures), clamped.
+// A 1D profile (ny = 1) is flat or stripes (a periodic profile has no other pattern).
 #include <span>
 #include <string>
 
 #include "analysis/fields.hpp"
 #include "analysis/fourier.hpp"
+#include "analysis/local_order.hpp"
 
 namespace osc::analysis {
 
-enum class PatternType { Flat, Stripes, Squares, Hexagons, Disordered };
-// "flat", "stripes", "squares", "hexagons", "disordered".
+// Codes as stored in /strobe/pattern (0 ... 5).
+enum class PatternType { Flat = 0, Stripes = 1, Squares = 2, Hexagons = 3, Disordered = 4, Cellular = 5 };
+inline constexpr int kPatternTypes = 6;
+// "flat", "stripes", "squares", "hexagons", "disordered", "cellular".
 const char* to_string(PatternType t);
+// The type of a label (as to_string); throws std::invalid_argument for another string.
+PatternType pattern_type(const std::string& label);
 
 struct PatternOptions {
-  double flat_rms = 0.05;       // flat below this rms / |mean|
-  double contrast_min = 20.0;   // disordered below this peak-over-mean power ratio
-  double psi_min = 0.6;         // angular order needed for stripes / squares / hexagons
-  double ring_halfwidth = 1.5;  // half-width of the k* ring, in units of the radial bin dk
-  double peak_fraction = 0.25;  // ring modes above this fraction of the ring maximum are peaks
-  int min_bin = 1;              // lowest radial bin (in dk) where k* may lie
+  Walls walls;                     // sidewalls (windowed, edge extrema excluded)
+  double noise_variance = 0;       // v_n per cell; 0: estimated from the frame (see above)
+  double snr_min = 3.0;            // flat below
+  double coherence_min = 0.6;      // stripes above
+  double psi4_min = 0.72;          // (0.44 + 1) / 2
+  double psi6_min = 0.69;          // (0.38 + 1) / 2
+  double cell_fraction_min = 0.5;  // cellular above
+  double ring_halfwidth = 1.5;     // half-width of the k* ring for psi2/4/6, in radial bins dk
+  double band_halfwidth = 0.3;     // half-width of the band for the pattern variance, in k*
+  double peak_fraction = 0.25;     // ring modes above this fraction of the ring maximum are peaks
 };
 
-// Dominant wavenumber k* of an azimuthally averaged spectrum [1/sigma]: the bin b >= min_bin
-// with the largest S, refined by the S-weighted mean of k over bins b-1, b, b+1 (bins below
-// min_bin excluded). 0 if S vanishes for all bins >= min_bin.
-double dominant_wavenumber(const RadialSpectrum& s, int min_bin = 1);
+// Dominant wavenumber k* of an azimuthally averaged spectrum [1/sigma]: the bin b in
+// [min_bin, max_bin] (max_bin < 0: all) with the largest S, refined by the S-weighted mean of k
+// over bins b-1, b, b+1 within the range. 0 if S vanishes over the range.
+double dominant_wavenumber(const RadialSpectrum& s, int min_bin = 1, int max_bin = -1);
 
-// Angular structure of the power on the ring |(|k| - k_star)| <= halfwidth (see above).
+// Angular structure of the power on the ring |(|k| - k_star)| <= halfwidth (global psi_m).
 struct RingOrder {
   double psi2 = 0, psi4 = 0, psi6 = 0;
-  int n_peaks = 0;
+  int n_peaks = 0;           // distinct peaks on the ring
   int n_modes = 0;           // modes on the ring
   double ring_fraction = 0;  // ring power / total power of k != 0 modes
   double contrast = 0;       // largest ring mode power / mean power of k != 0 modes
 };
-RingOrder ring_order(const PowerSpectrum& p, double k_star, double halfwidth,
-                     double peak_fraction = 0.25);
+RingOrder ring_order(const PowerSpectrum& p, double k_star, double halfwidth, double peak_fraction = 0.25);
+
+// The local order of one set of extrema (peaks or holes).
+struct ExtremaOrder {
+  int count = 0;               // extrema found
+  double psi4 = 0, psi6 = 0;   // bond order (NaN: too few)
+  double spacing = 0;          // mean nearest-neighbour distance a [sigma] (NaN: too few)
+};
 
 struct PatternInfo {
   PatternType type = PatternType::Flat;
   std::string label = "flat";  // to_string(type)
+  double confidence = 1;       // [0.5, 1], see above
+  std::string reason;          // the rule that decided, with its numbers
   double k_star = 0;           // dominant wavenumber [1/sigma]
   double wavelength = 0;       // 2 pi / k* [sigma]; 0 if k* = 0
-  double psi2 = 0, psi4 = 0, psi6 = 0;
+  // spectrum
+  double psi2 = 0, psi4 = 0, psi6 = 0;  // global, on the ring
   int n_peaks = 0;
-  double contrast = 0;       // see RingOrder
-  double ring_fraction = 0;  // see RingOrder
-  double mean = 0;           // mean of the field
-  double rms = 0;            // rms amplitude: standard deviation of the field over the cells
-  double relative_rms = 0;   // rms / |mean|
+  double contrast = 0, ring_fraction = 0;
+  // amplitude against the noise
+  double mean = 0, rms = 0, relative_rms = 0;  // of the field (interior with walls)
+  double noise_variance = 0;   // v_n per cell used
+  double pattern_rms = 0;      // sqrt(var_p)
+  double snr = 0;
+  // local order
+  ExtremaOrder peaks, holes;
+  double coherence = 0;        // orientation field
+  int cells = 0;
+  double cell_fraction = 0;
+  double skewness = 0, skewness_min = 0;  // of the smoothed field; 2 sqrt(6 / n_patches)
 };
 
-PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid,
-                             const PatternOptions& options = {});
+PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, const PatternOptions& options = {});
 inline PatternInfo classify_pattern(const Field2D& f, const PatternOptions& options = {}) {
   return classify_pattern(f.data, f.grid, options);
 }
+
+// A column density (grains per cell): noise_variance = its mean count per cell (shot noise of
+// N grains in the box: N dx dy / (Lx Ly)).
+PatternInfo classify_column_density(const Field2D& column_density, const Walls& walls = {});
 
 }  // namespace osc::analysis

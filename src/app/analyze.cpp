@@ -159,7 +159,8 @@ int analyze_command(const AnalyzeOptions& o) {
     return stages.back().index;
   };
 
-  const output::StrobeGrids grids = output::strobe_grids(cfg.output, cfg.system.Lx, cfg.system.Ly);
+  const output::StrobeGrids grids = output::strobe_grids(cfg.output, cfg.system.Lx, cfg.system.Ly,
+                                                                {cfg.system.walls_x, cfg.system.walls_y});
 
   // results.h5: the strobe rows by cycle, the time series.
   std::string results_path;

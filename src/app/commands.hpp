@@ -40,6 +40,18 @@ struct AnalyzeOptions {
 };
 int analyze_command(const AnalyzeOptions& o);
 
+// oscillon classify FILE.h5 --Lx L --Ly L [--dataset NAME] [--walls W] [--csv OUT]: the pattern
+// label of every column-density frame of a dataset ((frames, ny, nx) or (ny, nx), grains per
+// cell), one CSV row per frame (src/app/classify.cpp; docs/outputs.md).
+struct ClassifyOptions {
+  std::string file;
+  std::string dataset = "snapshots/column_density";
+  double Lx = 0, Ly = 0;
+  std::string walls = "none";
+  std::string csv;  // empty: stdout
+};
+int classify_command(const ClassifyOptions& o);
+
 // oscillon sweep SWEEP.toml [-o DIR] [-j N] [--point I] [--summary-only] [--slurm] [--list]:
 // a parameter sweep (sweep/sweep_file.hpp), one run directory per point under DIR/points/
 // (src/app/sweep.cpp; docs/outputs.md, "Sweep directories").

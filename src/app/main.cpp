@@ -73,6 +73,16 @@ int main(int argc, char** argv) {
   movie_cmd->add_option("-o,--output", movie.out_dir, "where the MP4 files go (default DIR)");
   movie_cmd->add_flag("--no-side", movie.no_side, "no side view, even for a quasi-2D box");
 
+  ClassifyOptions classify;
+  auto* classify_cmd = cli.add_subcommand("classify", "the pattern label of every column-density frame of an HDF5 "
+                                                      "dataset (CSV: label, confidence and the numbers behind it)");
+  classify_cmd->add_option("file", classify.file, "HDF5 file")->required();
+  classify_cmd->add_option("--dataset", classify.dataset, "dataset of frames (frames, ny, nx), grains per cell");
+  classify_cmd->add_option("--Lx", classify.Lx, "box side along x [sigma]")->required();
+  classify_cmd->add_option("--Ly", classify.Ly, "box side along y [sigma]")->required();
+  classify_cmd->add_option("--walls", classify.walls, "sidewalls: none, x, y, xy (as system.walls)");
+  classify_cmd->add_option("--csv", classify.csv, "write the table here instead of stdout");
+
   SweepOptions sweep;
   auto* sweep_cmd = cli.add_subcommand(
       "sweep", "run a parameter sweep: a base run and axes, one run directory per point, a summary table and "
@@ -97,6 +107,7 @@ int main(int argc, char** argv) {
     if (*analyze_cmd) return analyze_command(analyze);
     if (*sweep_cmd) return sweep_command(sweep);
     if (*movie_cmd) return movie_command(movie);
+    if (*classify_cmd) return classify_command(classify);
     if (*run_cmd) return run_command(run);  // without a file: the built-in demo
     fmt::print("{}", cli.help());
     return kExitOk;

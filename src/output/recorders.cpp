@@ -179,6 +179,7 @@ StrobeRecorder::StrobeRecorder(ResultsFile& file, const OutputSpec& out, double 
 
 void StrobeRecorder::on_sample(const sim::Engine& e, const sim::Context& ctx, const sim::Sample&) {
   const Snapshot s = e.snapshot();
+  grids_.walls = {e.geometry().walls_x, e.geometry().walls_y};
   const StrobeMeasures m = measure_strobe(s, grids_);  // shared with `oscillon analyze`
   const auto& [cd, profile, env, mode, pat] = m;
   const double row[] = {s.time, static_cast<double>(ctx.position.cycle),

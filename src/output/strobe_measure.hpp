@@ -3,7 +3,7 @@
 // live StrobeRecorder and `oscillon analyze` (which recomputes them from trajectory.gsd), so
 // that both use one copy of the rules: the grids from the run's [output] section, column
 // density, its y average, envelope height, the envelope's dominant Fourier mode and the
-// pattern class of the column density with the "flat" post-rule.
+// pattern label of the column density (analysis/pattern.hpp).
 #include "analysis/fields.hpp"
 #include "analysis/fourier.hpp"
 #include "analysis/pattern.hpp"
@@ -19,22 +19,17 @@ struct StrobeGrids {
   analysis::Grid2D envelope;     // output.envelope_grid if > 0, else 1 x Ly when Ly <= 20
                                  // (quasi-2D), else 2 sigma
   double envelope_dz = 1.0;      // output.envelope_dz [sigma]
+  analysis::Walls walls;         // system.walls: windowed and edge extrema left out by the classifier
 };
-StrobeGrids strobe_grids(const OutputSpec& out, double Lx, double Ly);
+StrobeGrids strobe_grids(const OutputSpec& out, double Lx, double Ly, const analysis::Walls& walls = {});
 
-// classify_pattern of a column density, with the post-rule for flat layers: counting noise
-// alone makes a flat layer look disordered, so a field called disordered because no mode stands
-// out (contrast < contrast_min) whose variance is at most 2 x its mean (Poisson counts) is
-// called flat. One called disordered for its angular order (strong modes all round the ring)
-// stays disordered.
-analysis::PatternInfo classify_column_density(const analysis::Field2D& column_density);
 
 struct StrobeMeasures {
   analysis::Field2D column_density;  // grains per cell, grids.column
   analysis::Field2D profile;         // y average of column_density
   analysis::Field2D envelope;        // envelope height above the plate, grids.envelope
   analysis::FourierMode mode;        // dominant mode of the envelope
-  analysis::PatternInfo pattern;     // classify_column_density(column_density)
+  analysis::PatternInfo pattern;     // analysis::classify_column_density(column_density, grids.walls)
 };
 // Everything /strobe stores for the snapshot s (the column-density grid is made from s.Lx,
 // s.Ly and grids.grid, as the recorder always did).

@@ -1,138 +1,273 @@
-// Pattern classification from the power spectrum (paper Secs. IV B-C, Figs. 3-4).
+// The pattern classifier (analysis/pattern.hpp) on synthetic frames whose answer is known by
+// construction: clean stripes, squares and hexagons (of peaks and of holes) in any orientation
+// must all be labelled right; then the same with shot noise, defects, several domains, sidewalls,
+// cells and disorder. The real-layer test set is tests/unit/test_output_pattern_realset.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <random>
 #include <vector>
 
+#include "analysis/local_order.hpp"
 #include "analysis/pattern.hpp"
 
 namespace {
 
 using osc::analysis::Field2D;
 using osc::analysis::Grid2D;
+using osc::analysis::PatternInfo;
 using osc::analysis::PatternType;
+using osc::analysis::Walls;
 constexpr double kPi = std::numbers::pi;
 
-// Sum of cosines with integer wave numbers (mx, my) on an n x n grid of spacing 1, mean h0.
-Field2D cosines(int n, double h0, const std::vector<std::pair<int, int>>& modes, double a = 1.0,
-                double noise = 0.0, unsigned seed = 1) {
-  const Grid2D g{n, n, 1.0, 1.0};
-  Field2D f{g, std::vector<double>(g.size(), h0)};
+using Shape = std::function<double(double x, double y)>;  // relative modulation, |s| <~ 1
+
+// Column density of an L x L box on 1-sigma cells: Poisson counts of mean m (1 + c s(x, y))
+// (m = 0: the rate itself, no noise: a clean frame).
+Field2D frame(double L, const Shape& s, double c, double m, unsigned seed = 1) {
+  const int n = static_cast<int>(L);
+  const Grid2D g{n, n, L / n, L / n};
+  Field2D f{g, std::vector<double>(g.size())};
   std::mt19937 rng(seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  std::uniform_real_distribution<double> uni(0.0, 2 * kPi);
-  for (auto [mx, my] : modes) {
-    const double phi = uni(rng);
-    for (int iy = 0; iy < n; ++iy)
-      for (int ix = 0; ix < n; ++ix)
-        f.at(ix, iy) += a * std::cos(2 * kPi * (mx * g.x(ix) + my * g.y(iy)) / n + phi);
-  }
-  if (noise > 0)
-    for (double& v : f.data) v += noise * gauss(rng);
+  for (int iy = 0; iy < n; ++iy)
+    for (int ix = 0; ix < n; ++ix) {
+      const double rate = std::max(0.0, 1 + c * s(g.x(ix), g.y(iy)));
+      f.at(ix, iy) = m > 0 ? std::poisson_distribution<int>(m * rate)(rng) : 100.0 * rate;
+    }
   return f;
 }
 
-// Known answer: one cosine of wave number 8 on a 128 x 128 grid is "stripes" with wavelength
-// 128 / 8 = 16, psi2 = 1 and 2 peaks (+-k), whatever its orientation; with 20% noise too.
-TEST(AnalysisPattern, Stripes) {
-  for (const auto& k : std::vector<std::pair<int, int>>{{8, 0}, {0, 8}}) {
-    const auto info = osc::analysis::classify_pattern(cosines(128, 3.0, {k}));
-    EXPECT_EQ(info.label, "stripes");
-    EXPECT_EQ(info.type, PatternType::Stripes);
-    EXPECT_NEAR(info.wavelength, 16.0, 1e-9);
-    EXPECT_NEAR(info.psi2, 1.0, 1e-9);
-    EXPECT_EQ(info.n_peaks, 2);
+PatternInfo label(const Field2D& f, Walls w = {}) { return osc::analysis::classify_column_density(f, w); }
+
+// Plane waves of wave number k at angles theta_j (+ phase).
+Shape waves(double k, std::vector<double> theta, double sign = 1, double phase = 0.3) {
+  return [=](double x, double y) {
+    double s = 0;
+    for (double t : theta) s += std::cos(k * (x * std::cos(t) + y * std::sin(t)) + phase);
+    return sign * s / std::sqrt(static_cast<double>(theta.size()));  // rms 1 / sqrt 2 for any n
+  };
+}
+Shape stripes(double k, double t = 0) { return waves(k, {t}); }
+Shape squares(double k, double t = 0) { return waves(k, {t, t + kPi / 2}); }
+// Three waves at 120 degrees with phases summing to 0: sign +1 a triangular lattice of peaks,
+// sign -1 of holes (inside a honeycomb of ridges).
+Shape hexagons(double k, double t = 0, double sign = 1) { return waves(k, {t, t + 2 * kPi / 3, t + 4 * kPi / 3}, sign, 0); }
+
+// A wave number that fits a periodic box L with m wavelengths.
+double kfit(double L, int m) { return 2 * kPi * m / L; }
+
+std::string why(const PatternInfo& p) {
+  return p.label + " (" + p.reason + "; snr " + std::to_string(p.snr) + ", lambda " + std::to_string(p.wavelength) +
+         ", coherence " + std::to_string(p.coherence) + ")";
+}
+
+// Clean frames, periodic box, patterns commensurate with it: every one labelled right, with the
+// wavelength of its construction.
+TEST(PatternClean, AllLabelledRight) {
+  const double L = 128, k = kfit(L, 8);  // lambda = 16
+  struct Case {
+    const char* name;
+    Shape s;
+    PatternType want;
+  } cases[] = {
+      {"stripes x", stripes(k), PatternType::Stripes},
+      {"stripes y", stripes(k, kPi / 2), PatternType::Stripes},
+      {"stripes oblique (6, 8)", stripes(2 * kPi * 10 / L, std::atan2(8.0, 6.0)), PatternType::Stripes},
+      {"squares", squares(k), PatternType::Squares},
+      {"squares rotated (6, 8)", squares(2 * kPi * 10 / L, std::atan2(8.0, 6.0)), PatternType::Squares},
+      {"hexagons of peaks", hexagons(k, 0, +1), PatternType::Hexagons},
+      {"hexagons of holes", hexagons(k, 0, -1), PatternType::Hexagons},
+      {"hexagons rotated", hexagons(k, kPi / 2, -1), PatternType::Hexagons},
+  };
+  for (const auto& c : cases) {
+    const PatternInfo p = label(frame(L, c.s, 0.5, 0));
+    EXPECT_EQ(p.type, c.want) << c.name << ": " << why(p);
+    EXPECT_GE(p.confidence, 0.5);
   }
-  // Oblique stripes, k = (6, 8): |k| = 10 in units of 2 pi / 128.
-  const auto oblique = osc::analysis::classify_pattern(cosines(128, 3.0, {{6, 8}}));
-  EXPECT_EQ(oblique.label, "stripes");
-  EXPECT_NEAR(oblique.wavelength, 12.8, 1e-9);
-  EXPECT_EQ(oblique.n_peaks, 2);
-
-  const auto noisy = osc::analysis::classify_pattern(cosines(128, 3.0, {{8, 0}}, 1.0, 0.2));
-  EXPECT_EQ(noisy.label, "stripes");
-  EXPECT_NEAR(noisy.wavelength, 16.0, 0.5);
+  const PatternInfo st = label(frame(L, stripes(k), 0.5, 0));
+  EXPECT_NEAR(st.wavelength, 16.0, 0.2);
+  EXPECT_GT(st.coherence, 0.95);
+  const PatternInfo flat = label(frame(L, stripes(k), 0.0, 0));
+  EXPECT_EQ(flat.type, PatternType::Flat) << why(flat);
 }
 
-// Known answer: two perpendicular cosines are "squares": psi4 = 1, psi2 = psi6 = 0, 4 peaks.
-TEST(AnalysisPattern, Squares) {
-  const auto info = osc::analysis::classify_pattern(cosines(128, 3.0, {{8, 0}, {0, 8}}));
-  EXPECT_EQ(info.label, "squares");
-  EXPECT_NEAR(info.wavelength, 16.0, 1e-9);
-  EXPECT_NEAR(info.psi4, 1.0, 1e-9);
-  EXPECT_NEAR(info.psi2, 0.0, 1e-9);
-  EXPECT_NEAR(info.psi6, 0.0, 1e-9);
-  EXPECT_EQ(info.n_peaks, 4);
-  // Rotated squares, k = (6, 8) and (-8, 6), with noise.
-  const auto rot = osc::analysis::classify_pattern(cosines(128, 3.0, {{6, 8}, {-8, 6}}, 1.0, 0.2));
-  EXPECT_EQ(rot.label, "squares");
-  EXPECT_NEAR(rot.wavelength, 12.8, 0.3);
-  EXPECT_EQ(rot.n_peaks, 4);
+// Shot noise: Poisson counts with 4.5 grains per cell (Fig. 3's layer) and a 40% modulation.
+TEST(PatternNoisy, ShotNoiseKeepsTheLabel) {
+  const double L = 128, k = kfit(L, 8);
+  for (unsigned seed : {1u, 2u, 3u}) {
+    EXPECT_EQ(label(frame(L, stripes(k, 0.4), 0.4, 4.5, seed)).type, PatternType::Stripes);
+    EXPECT_EQ(label(frame(L, squares(k, 0.4), 0.4, 4.5, seed)).type, PatternType::Squares);
+    EXPECT_EQ(label(frame(L, hexagons(k, 0.4, -1), 0.4, 4.5, seed)).type, PatternType::Hexagons);
+    EXPECT_EQ(label(frame(L, hexagons(k, 0.4, +1), 0.4, 4.5, seed)).type, PatternType::Hexagons);
+  }
 }
 
-// Known answer: three cosines at 120 degrees (grid-commensurate k = (8, 0), (-4, 7), (-4, -7),
-// angles 0 and +-119.7 degrees, k1 + k2 + k3 = 0) are "hexagons": psi6 ~ 1, psi2 ~ psi4 ~ 0,
-// 6 peaks, wavelength ~ 128 / 8.
-TEST(AnalysisPattern, Hexagons) {
-  const auto info = osc::analysis::classify_pattern(cosines(128, 3.0, {{8, 0}, {-4, 7}, {-4, -7}}));
-  EXPECT_EQ(info.label, "hexagons");
-  EXPECT_GT(info.psi6, 0.99);
-  EXPECT_LT(info.psi2, 0.05);
-  EXPECT_LT(info.psi4, 0.05);
-  EXPECT_EQ(info.n_peaks, 6);
-  EXPECT_NEAR(info.wavelength, 16.0, 0.3);
-  const auto noisy = osc::analysis::classify_pattern(cosines(128, 3.0, {{8, 0}, {-4, 7}, {-4, -7}}, 1.0, 0.3));
-  EXPECT_EQ(noisy.label, "hexagons");
-}
-
-// Known answer: white noise (no dominant mode: contrast ~ ln N << 20) is "disordered", for
-// several seeds and grid sizes; so is an isotropic ring of 24 randomly oriented cosines of the
-// same |k| (a wavelength, but no 2-, 4- or 6-fold order).
-TEST(AnalysisPattern, WhiteNoiseAndRingAreDisordered) {
-  for (unsigned seed : {1u, 2u, 3u, 4u, 5u}) {
-    for (int n : {32, 128}) {
-      const auto info = osc::analysis::classify_pattern(cosines(n, 3.0, {}, 0.0, 1.0, seed));
-      EXPECT_EQ(info.label, "disordered") << "seed " << seed << " n " << n;
-      EXPECT_LT(info.contrast, 20.0);
+// Flatness from the shot noise itself: counting noise alone is flat for any mean count; a stripe
+// pattern is flat while its snr = (a / sqrt 2) / sqrt(m / (lambda / 2)^2) is below 3 and
+// patterned well above (a = c m: the modulation in grains per cell).
+TEST(PatternFlat, AgainstShotNoise) {
+  const double L = 128, k = kfit(L, 8), lam = 16;
+  for (double m : {0.5, 4.5, 50.0})
+    for (unsigned seed : {1u, 2u, 3u}) {
+      const PatternInfo p = label(frame(L, stripes(k), 0.0, m, seed));
+      EXPECT_EQ(p.type, PatternType::Flat) << "m " << m << ": " << why(p);
+      EXPECT_NEAR(p.noise_variance, m, 0.05 * m);
     }
-  }
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> angle(0.0, kPi);
-  std::vector<std::pair<int, int>> ring;
-  for (int i = 0; i < 24; ++i) {
-    const double t = angle(rng);
-    ring.emplace_back(static_cast<int>(std::lround(12 * std::cos(t))),
-                      static_cast<int>(std::lround(12 * std::sin(t))));
-  }
-  const auto info = osc::analysis::classify_pattern(cosines(128, 3.0, ring, 0.3));
-  EXPECT_EQ(info.label, "disordered");
-  EXPECT_NEAR(info.wavelength, 128.0 / 12.0, 1.0);
+  const double m = 4.5;
+  auto c_for = [&](double snr) { return snr * std::sqrt(2 * m) / (lam / 2) / m; };
+  const PatternInfo weak = label(frame(L, stripes(k), c_for(1.0), m, 4));
+  EXPECT_EQ(weak.type, PatternType::Flat) << why(weak);
+  const PatternInfo strong = label(frame(L, stripes(k), c_for(8.0), m, 4));
+  EXPECT_EQ(strong.type, PatternType::Stripes) << why(strong);
+  EXPECT_NEAR(strong.snr, 8.0, 1.5);
 }
 
-// Known answer: a constant field, and one with 1% noise (rms / mean = 0.003 < 0.05), is flat.
-TEST(AnalysisPattern, Flat) {
-  const auto c = osc::analysis::classify_pattern(cosines(64, 3.0, {}));
-  EXPECT_EQ(c.label, "flat");
-  EXPECT_EQ(c.rms, 0.0);
-  const auto n = osc::analysis::classify_pattern(cosines(64, 3.0, {}, 0.0, 0.01));
-  EXPECT_EQ(n.label, "flat");
-  EXPECT_NEAR(n.relative_rms, 0.01 / 3.0, 0.001);
+// Domains: two halves of different orientation (squares at 0 and 45 degrees; hexagons at 0 and
+// 30 degrees; stripes at 0 and 60 degrees) keep their label, although the global ring order of
+// the spectrum is low.
+TEST(PatternDomains, LocalOrderSurvivesDomains) {
+  const double L = 192, k = 2 * kPi / 16;
+  auto halves = [&](Shape a, Shape b) {
+    return Shape([=](double x, double y) {
+      const double w = 0.5 * (1 + std::tanh((x - L / 2) / 4)) * 0.5 * (1 + std::tanh((L - 8 - x) / 4)) +
+                       0.0 * y;
+      return (1 - w) * a(x, y) + w * b(x, y);
+    });
+  };
+  const PatternInfo sq = label(frame(L, halves(squares(k), squares(k, kPi / 4)), 0.5, 4.5, 5));
+  EXPECT_EQ(sq.type, PatternType::Squares) << why(sq);
+  EXPECT_LT(sq.psi4, 0.72);  // the global measure would not have said squares
+  const PatternInfo hx = label(frame(L, halves(hexagons(k, 0, -1), hexagons(k, kPi / 6, -1)), 0.5, 4.5, 6));
+  EXPECT_EQ(hx.type, PatternType::Hexagons) << why(hx);
+  EXPECT_LT(hx.psi6, 0.69);
+  const PatternInfo st = label(frame(L, halves(stripes(k), stripes(k, kPi / 3)), 0.5, 4.5, 7));
+  EXPECT_EQ(st.type, PatternType::Stripes) << why(st);
 }
 
-// Known answer: a quasi-2D profile h = 3 + 0.7 cos(2 pi x / 20), 200 wide (ny = 1), is
-// "stripes" with wavelength 20 and rms 0.7 / sqrt 2.
-TEST(AnalysisPattern, Profile1DIsStripes) {
+// Defects: bent stripes (the phase modulated along them), squares with a smoothly varying
+// orientation and displaced rows: still stripes and squares.
+TEST(PatternDefects, BentAndDistortedLattices) {
+  const double L = 160, k = 2 * kPi / 16;
+  const Shape bent = [=](double x, double y) { return std::cos(k * x + 2.5 * std::sin(2 * kPi * y / L)); };
+  const PatternInfo st = label(frame(L, bent, 0.5, 4.5, 8));
+  EXPECT_EQ(st.type, PatternType::Stripes) << why(st);
+  const Shape warped = [=](double x, double y) {
+    const double u = x + 1.5 * std::sin(2 * kPi * y / L), v = y + 1.5 * std::sin(2 * kPi * x / L);
+    return 0.5 * (std::cos(k * u) + std::cos(k * v));
+  };
+  const PatternInfo sq = label(frame(L, warped, 0.5, 4.5, 9));
+  EXPECT_EQ(sq.type, PatternType::Squares) << why(sq);
+}
+
+// Sidewalls: a box of 100 sigma whose pattern does not fit it (no periodicity), with the wall's
+// own dense layer (twice the density within 1 sigma of each wall): windowed and edge extrema
+// left out, the label is right; without the window the walls' layer would not be flat.
+TEST(PatternWalls, WindowedAndEdgesExcluded) {
+  const double L = 100, k = 2 * kPi / 14.3;
+  auto walled = [=](Shape s) {
+    return Shape([=](double x, double y) {
+      const bool wall = x < 1 || x > L - 1 || y < 1 || y > L - 1;
+      return wall ? 2.0 : s(x, y);  // with c = 0.5 below: a layer of twice the density
+    });
+  };
+  const Walls xy{true, true};
+  EXPECT_EQ(label(frame(L, walled(stripes(k, 0.3)), 0.5, 4.5, 10), xy).type, PatternType::Stripes);
+  EXPECT_EQ(label(frame(L, walled(squares(k, 0.2)), 0.5, 4.5, 11), xy).type, PatternType::Squares);
+  const PatternInfo hx = label(frame(L, walled(hexagons(k, 0.1, -1)), 0.5, 4.5, 12), xy);
+  EXPECT_EQ(hx.type, PatternType::Hexagons) << why(hx);
+  const Shape nothing = [](double, double) { return 0.0; };
+  const PatternInfo flat = label(frame(L, walled(nothing), 0.5, 4.5, 13), xy);
+  EXPECT_EQ(flat.type, PatternType::Flat) << why(flat);
+}
+
+// Cells: bright ridges along the edges of a Voronoi tessellation of seeds about one wavelength
+// apart (a disordered network of cells) is cellular; bright spots at random places on a dark
+// background and a random band-limited field are disordered.
+TEST(PatternCellsAndDisorder, CellularIsNotDisordered) {
+  const double L = 160, lam = 16;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0, L);
+  std::vector<std::pair<double, double>> seeds;
+  while (seeds.size() < 100) {  // a hard-core process: seeds >= 0.8 lambda apart
+    const double x = u(rng), y = u(rng);
+    bool ok = true;
+    for (auto [a, b] : seeds) {
+      const double dx = std::remainder(x - a, L), dy = std::remainder(y - b, L);
+      ok = ok && dx * dx + dy * dy >= 0.64 * lam * lam;
+    }
+    if (ok) seeds.push_back({x, y});
+  }
+  const Shape voronoi = [=](double x, double y) {
+    double d1 = 1e9, d2 = 1e9;
+    for (auto [a, b] : seeds) {
+      const double dx = std::remainder(x - a, L), dy = std::remainder(y - b, L), d = std::hypot(dx, dy);
+      if (d < d1) d2 = d1, d1 = d;
+      else if (d < d2) d2 = d;
+    }
+    return 3 * std::exp(-0.5 * std::pow((d2 - d1) / 1.0, 2)) - 0.3;  // ridges ~1 sigma wide
+  };
+  const PatternInfo cells = label(frame(L, voronoi, 1.0, 4.5, 14));
+  EXPECT_EQ(cells.type, PatternType::Cellular) << why(cells);
+  const Shape spots = [=](double x, double y) {
+    double s = 0;
+    for (std::size_t i = 0; i < seeds.size(); i += 2) {
+      const double dx = std::remainder(x - seeds[i].first, L), dy = std::remainder(y - seeds[i].second, L);
+      s += std::exp(-(dx * dx + dy * dy) / (2 * 2.5 * 2.5));
+    }
+    return 2 * s - 0.3;
+  };
+  const PatternInfo sp = label(frame(L, spots, 1.0, 4.5, 15));
+  EXPECT_EQ(sp.type, PatternType::Disordered) << why(sp);
+  std::vector<double> theta, phase;
+  std::uniform_real_distribution<double> a(0, 2 * kPi);
+  for (int i = 0; i < 40; ++i) theta.push_back(a(rng)), phase.push_back(a(rng));
+  const Shape ring = [=](double x, double y) {
+    double s = 0;
+    for (std::size_t i = 0; i < theta.size(); ++i)
+      s += std::cos(2 * kPi / lam * (x * std::cos(theta[i]) + y * std::sin(theta[i])) + phase[i]);
+    return s / std::sqrt(theta.size() / 2.0);
+  };
+  const PatternInfo rg = label(frame(L, ring, 0.3, 4.5, 16));
+  EXPECT_EQ(rg.type, PatternType::Disordered) << why(rg);
+}
+
+// Reference values of the bond order quoted in pattern.hpp: Poisson points give psi4 ~ 0.44 and
+// psi6 ~ 0.38; a perfect square (triangular) lattice 1 in any orientation.
+TEST(LocalOrder, PoissonAndLatticeReferences) {
+  const Grid2D g{200, 200, 1.0, 1.0};
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(0, 200);
+  double s4 = 0, s6 = 0;
+  for (int rep = 0; rep < 5; ++rep) {
+    std::vector<osc::analysis::Point2> p(800);
+    for (auto& q : p) q = {u(rng), u(rng)};
+    s4 += osc::analysis::bond_order(p, g, 4, {}, 0).psi;
+    s6 += osc::analysis::bond_order(p, g, 6, {}, 0).psi;
+  }
+  EXPECT_NEAR(s4 / 5, 0.44, 0.03);
+  EXPECT_NEAR(s6 / 5, 0.38, 0.03);
+  std::vector<osc::analysis::Point2> sq, tri;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j) sq.push_back({10.0 * i + 5, 10.0 * j + 5});
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 23; ++j) tri.push_back({10.0 * i + 5 * (j % 2), j * 200.0 / 23});
+  EXPECT_NEAR(osc::analysis::bond_order(sq, g, 4, {}, 0).psi, 1.0, 1e-9);
+  EXPECT_NEAR(osc::analysis::bond_order(sq, g, 4, {}, 0).nn_distance, 10.0, 1e-9);
+  EXPECT_GT(osc::analysis::bond_order(tri, g, 6, {}, 0).psi, 0.95);
+}
+
+// A 1D profile (quasi-2D layer): periodic profile = stripes with its wavelength; constant = flat.
+TEST(PatternProfile, Profile1D) {
   const Grid2D g{200, 1, 1.0, 10.0};
   Field2D f{g, std::vector<double>(200)};
-  for (int i = 0; i < 200; ++i) f.data[i] = 3.0 + 0.7 * std::cos(2 * kPi * g.x(i) / 20);
-  const auto info = osc::analysis::classify_pattern(f);
-  EXPECT_EQ(info.label, "stripes");
-  EXPECT_NEAR(info.wavelength, 20.0, 1e-9);
-  EXPECT_NEAR(info.k_star, 2 * kPi / 20, 1e-12);
-  EXPECT_NEAR(info.rms, 0.7 / std::sqrt(2.0), 1e-12);
-  EXPECT_EQ(info.n_peaks, 2);
+  for (int i = 0; i < 200; ++i) f.data[i] = 30.0 + 10 * std::cos(2 * kPi * g.x(i) / 20);
+  const PatternInfo p = label(f);
+  EXPECT_EQ(p.type, PatternType::Stripes) << why(p);
+  EXPECT_NEAR(p.wavelength, 20.0, 1e-9);
+  for (double& v : f.data) v = 30.0;
+  EXPECT_EQ(label(f).type, PatternType::Flat);
 }
 
 }  // namespace

@@ -37,7 +37,7 @@ Field2D counts(int n, double m, const std::vector<std::pair<int, int>>& modes, d
 // Known answer: counting noise alone (variance = mean) has no mode standing out: flat.
 TEST(StrobePatternLabel, CountingNoiseIsFlat) {
   for (unsigned seed : {1u, 2u, 3u}) {
-    const auto p = osc::output::classify_column_density(counts(128, 4.5, {}, 0.0, seed));
+    const auto p = osc::analysis::classify_column_density(counts(128, 4.5, {}, 0.0, seed));
     EXPECT_EQ(p.label, "flat") << "seed " << seed;
   }
 }
@@ -48,13 +48,13 @@ TEST(StrobePatternLabel, CountingNoiseIsFlat) {
 // cell. The flat rule of Poisson counts must not call it flat: its ring stands out of the noise.
 TEST(StrobePatternLabel, WeakPatternOfSeveralOrientationsIsNotFlat) {
   const std::vector<std::pair<int, int>> ring{{8, 0}, {7, 4}, {4, 7}, {0, 8}, {-4, 7}, {-7, 4}};
-  const auto p = osc::output::classify_column_density(counts(128, 4.5, ring, 0.25, 7));
+  const auto p = osc::analysis::classify_column_density(counts(128, 4.5, ring, 0.25, 7));
   double sum = 0, sum2 = 0;
   for (double v : counts(128, 4.5, ring, 0.25, 7).data) { sum += v; sum2 += v * v; }
   const double n = 128.0 * 128.0, mean = sum / n;
   ASSERT_LE(sum2 / n - mean * mean, 2.0 * mean);  // the case the rule is about
   EXPECT_GT(p.contrast, 20.0);
-  EXPECT_EQ(p.label, "disordered");
+  EXPECT_NE(p.label, "flat");
 }
 
 }  // namespace

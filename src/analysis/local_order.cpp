@@ -1,0 +1,248 @@
+// Local order of strobed patterns: smoothing, extrema, bond order, orientation coherence, cells
+// (definitions in local_order.hpp).
+#include "analysis/local_order.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace osc::analysis {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// One-dimensional Gaussian convolution of n samples (stride apart from `first`), periodic or cut
+// and renormalised at the ends.
+void smooth_line(const double* in, double* out, int n, std::size_t stride, const std::vector<double>& kernel,
+                 bool periodic) {
+  const int r = static_cast<int>(kernel.size()) - 1;
+  for (int i = 0; i < n; ++i) {
+    double s = 0, w = 0;
+    for (int o = -r; o <= r; ++o) {
+      int j = i + o;
+      if (periodic) j = ((j % n) + n) % n;
+      else if (j < 0 || j >= n) continue;
+      const double k = kernel[static_cast<std::size_t>(std::abs(o))];
+      s += k * in[static_cast<std::size_t>(j) * stride];
+      w += k;
+    }
+    out[static_cast<std::size_t>(i) * stride] = s / w;
+  }
+}
+
+std::vector<double> kernel_of(double width_cells) {
+  if (!(width_cells > 0)) return {1.0};
+  const int r = std::max(1, static_cast<int>(std::ceil(3 * width_cells)));
+  std::vector<double> k(static_cast<std::size_t>(r) + 1);
+  for (int o = 0; o <= r; ++o) k[o] = std::exp(-0.5 * (o / width_cells) * (o / width_cells));
+  return k;
+}
+
+double mean_of(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+double wall_distance(double x, double y, const Grid2D& g, const Walls& walls) {
+  double d = std::numeric_limits<double>::infinity();
+  if (walls.x) d = std::min({d, x, g.Lx() - x});
+  if (walls.y) d = std::min({d, y, g.Ly() - y});
+  return d;
+}
+
+}  // namespace
+
+Walls walls_from_string(const std::string& w) {
+  if (w == "none" || w.empty()) return {};
+  if (w == "x") return {true, false};
+  if (w == "y") return {false, true};
+  if (w == "xy") return {true, true};
+  throw std::invalid_argument("walls = \"" + w + "\": not one of none, x, y, xy");
+}
+
+std::vector<double> gaussian_smooth(const std::vector<double>& f, const Grid2D& g, double width,
+                                    const Walls& walls) {
+  if (f.size() != g.size()) throw std::invalid_argument("gaussian_smooth: field size does not match its grid");
+  std::vector<double> tmp(f.size()), out(f.size());
+  const auto kx = kernel_of(width / g.dx), ky = kernel_of(width / g.dy);
+  for (int iy = 0; iy < g.ny; ++iy)
+    smooth_line(&f[g.index(0, iy)], &tmp[g.index(0, iy)], g.nx, 1, kx, !walls.x);
+  if (g.ny == 1) return tmp;
+  for (int ix = 0; ix < g.nx; ++ix)
+    smooth_line(&tmp[g.index(ix, 0)], &out[g.index(ix, 0)], g.ny, static_cast<std::size_t>(g.nx), ky, !walls.y);
+  return out;
+}
+
+std::vector<Point2> find_extrema(const std::vector<double>& g0, const Grid2D& grid, int sign, double radius,
+                                 double threshold_std, double edge, const Walls& walls) {
+  std::vector<double> g(g0);
+  if (sign < 0)
+    for (double& v : g) v = -v;
+  const double m = mean_of(g);
+  double var = 0;
+  for (double v : g) var += (v - m) * (v - m);
+  const double level = m + threshold_std * std::sqrt(var / static_cast<double>(std::max<std::size_t>(g.size(), 1)));
+  const int rx = static_cast<int>(radius / grid.dx), ry = grid.ny > 1 ? static_cast<int>(radius / grid.dy) : 0;
+  std::vector<Point2> pts;
+  for (int iy = 0; iy < grid.ny; ++iy) {
+    for (int ix = 0; ix < grid.nx; ++ix) {
+      const double v = g[grid.index(ix, iy)];
+      if (!(v > level)) continue;
+      const double x = grid.x(ix), y = grid.y(iy);
+      if (wall_distance(x, y, grid, walls) < edge) continue;
+      bool is_max = true;
+      for (int oy = -ry; oy <= ry && is_max; ++oy) {
+        for (int ox = -rx; ox <= rx; ++ox) {
+          if ((ox == 0 && oy == 0) || std::pow(ox * grid.dx, 2) + std::pow(oy * grid.dy, 2) > radius * radius)
+            continue;
+          int jx = ix + ox, jy = iy + oy;
+          if (walls.x ? (jx < 0 || jx >= grid.nx) : false) continue;
+          if (walls.y ? (jy < 0 || jy >= grid.ny) : false) continue;
+          jx = ((jx % grid.nx) + grid.nx) % grid.nx;
+          jy = ((jy % grid.ny) + grid.ny) % grid.ny;
+          const double u = g[grid.index(jx, jy)];
+          // A plateau of equal values keeps one cell: strictly above the neighbours of one half.
+          const bool later = oy > 0 || (oy == 0 && ox > 0);
+          if (later ? !(v > u) : !(v >= u)) {
+            is_max = false;
+            break;
+          }
+        }
+      }
+      if (is_max) pts.push_back({x, y});
+    }
+  }
+  return pts;
+}
+
+BondOrder bond_order(const std::vector<Point2>& p, const Grid2D& grid, int m, const Walls& walls, double margin) {
+  BondOrder b{kNaN, kNaN, 0};
+  const std::size_t n = p.size();
+  if (n < static_cast<std::size_t>(m) + 1) return b;
+  const double Lx = grid.Lx(), Ly = grid.Ly();
+  std::vector<std::pair<double, std::size_t>> d2(n);
+  double psi = 0, nn = 0;
+  int count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (wall_distance(p[i].x, p[i].y, grid, walls) < margin) continue;
+    auto delta = [&](std::size_t j) {
+      double dx = p[j].x - p[i].x, dy = p[j].y - p[i].y;
+      if (!walls.x) dx -= Lx * std::round(dx / Lx);
+      if (!walls.y) dy -= Ly * std::round(dy / Ly);
+      return std::pair{dx, dy};
+    };
+    for (std::size_t j = 0; j < n; ++j) {
+      const auto [dx, dy] = delta(j);
+      d2[j] = {j == i ? std::numeric_limits<double>::infinity() : dx * dx + dy * dy, j};
+    }
+    std::partial_sort(d2.begin(), d2.begin() + m, d2.end());
+    std::complex<double> z;
+    for (int k = 0; k < m; ++k) {
+      const auto [dx, dy] = delta(d2[k].second);
+      z += std::polar(1.0, m * std::atan2(dy, dx));
+    }
+    psi += std::abs(z) / m;
+    nn += std::sqrt(d2[0].first);
+    ++count;
+  }
+  if (count == 0) return b;
+  return {psi / count, nn / count, count};
+}
+
+double orientation_coherence(const std::vector<double>& g, const Grid2D& grid, double window, double margin,
+                             const Walls& walls) {
+  if (grid.nx < 3 || grid.ny < 3) return kNaN;
+  // Central differences (one-sided at walls).
+  std::vector<double> jxx(g.size()), jyy(g.size()), jxy(g.size());
+  auto at = [&](int ix, int iy) { return g[grid.index(ix, iy)]; };
+  for (int iy = 0; iy < grid.ny; ++iy) {
+    for (int ix = 0; ix < grid.nx; ++ix) {
+      int xm = ix - 1, xp = ix + 1, ym = iy - 1, yp = iy + 1;
+      if (walls.x) xm = std::max(xm, 0), xp = std::min(xp, grid.nx - 1);
+      else xm = (xm + grid.nx) % grid.nx, xp = xp % grid.nx;
+      if (walls.y) ym = std::max(ym, 0), yp = std::min(yp, grid.ny - 1);
+      else ym = (ym + grid.ny) % grid.ny, yp = yp % grid.ny;
+      const double gx = (at(xp, iy) - at(xm, iy)) / ((xp - xm + (xp < xm ? grid.nx : 0)) * grid.dx);
+      const double gy = (at(ix, yp) - at(ix, ym)) / ((yp - ym + (yp < ym ? grid.ny : 0)) * grid.dy);
+      const std::size_t k = grid.index(ix, iy);
+      jxx[k] = gx * gx;
+      jyy[k] = gy * gy;
+      jxy[k] = gx * gy;
+    }
+  }
+  jxx = gaussian_smooth(jxx, grid, window, walls);
+  jyy = gaussian_smooth(jyy, grid, window, walls);
+  jxy = gaussian_smooth(jxy, grid, window, walls);
+  double num = 0, den = 0;
+  for (int iy = 0; iy < grid.ny; ++iy) {
+    for (int ix = 0; ix < grid.nx; ++ix) {
+      if (wall_distance(grid.x(ix), grid.y(iy), grid, walls) < margin) continue;
+      const std::size_t k = grid.index(ix, iy);
+      num += std::hypot(jxx[k] - jyy[k], 2 * jxy[k]);  // = c (Jxx + Jyy)
+      den += jxx[k] + jyy[k];
+    }
+  }
+  return den > 0 ? num / den : kNaN;
+}
+
+CellNetwork cell_network(const std::vector<double>& g, const Grid2D& grid, double min_cell_area, double max_cell_area,
+                         const Walls& walls) {
+  CellNetwork out;
+  const std::size_t n = g.size();
+  const double m = mean_of(g);
+  double m2 = 0, m3 = 0;
+  for (double v : g) m2 += (v - m) * (v - m), m3 += (v - m) * (v - m) * (v - m);
+  m2 /= static_cast<double>(n);
+  m3 /= static_cast<double>(n);
+  if (!(m2 > 0)) return out;
+  const double sd = std::sqrt(m2);
+  out.skewness = m3 / (m2 * sd);
+  const int side = out.skewness >= 0 ? -1 : +1;  // the cores: dark cells under bright ridges
+  auto in_core = [&](std::size_t k) { return side * (g[k] - m) > 0.5 * sd; };
+  std::vector<char> seen(n, 0);
+  const double cell_area = grid.dx * grid.dy;
+  double cores_area = 0, cells_area = 0;
+  std::vector<std::size_t> stack;
+  for (std::size_t start = 0; start < n; ++start) {
+    if (seen[start] || !in_core(start)) continue;
+    std::size_t size = 0;
+    stack.assign(1, start);
+    seen[start] = 1;
+    while (!stack.empty()) {
+      const std::size_t k = stack.back();
+      stack.pop_back();
+      ++size;
+      const int ix = static_cast<int>(k % static_cast<std::size_t>(grid.nx));
+      const int iy = static_cast<int>(k / static_cast<std::size_t>(grid.nx));
+      const int nb[4][2] = {{ix - 1, iy}, {ix + 1, iy}, {ix, iy - 1}, {ix, iy + 1}};
+      for (const auto& q : nb) {
+        int jx = q[0], jy = q[1];
+        if (jx < 0 || jx >= grid.nx) {
+          if (walls.x) continue;
+          jx = (jx + grid.nx) % grid.nx;
+        }
+        if (jy < 0 || jy >= grid.ny) {
+          if (walls.y) continue;
+          jy = (jy + grid.ny) % grid.ny;
+        }
+        const std::size_t j = grid.index(jx, jy);
+        if (seen[j] || !in_core(j)) continue;
+        seen[j] = 1;
+        stack.push_back(j);
+      }
+    }
+    const double area = static_cast<double>(size) * cell_area;
+    cores_area += area;
+    if (area >= min_cell_area && area <= max_cell_area) {
+      ++out.cells;
+      cells_area += area;
+    }
+  }
+  out.cell_fraction = cores_area > 0 ? cells_area / cores_area : 0.0;
+  return out;
+}
+
+}  // namespace osc::analysis

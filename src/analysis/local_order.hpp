@@ -1,0 +1,84 @@
+#pragma once
+// Local, domain-aware order of a strobed pattern (the measures of this field's papers for
+// patterns broken into domains of several orientations, with defects and sidewalls; background:
+// /work/shared/notes/patterns.md and e.g. Bizon et al., PRL 80, 57 (1998); de Bruyn et al.,
+// PRL 81, 1421 (1998) for stripes' orientation fields):
+//   * the extrema of the field smoothed at the pattern scale: its maxima (peaks) and its minima
+//     (holes, the cells of a cellular or hexagonal-hole pattern: an f/2 pattern shows peaks in
+//     one cycle and holes at the same places in the next, so both are looked at);
+//   * their nearest-neighbour bond order psi_m (m = 4 squares, m = 6 hexagons), which a lattice
+//     keeps whatever the orientation of its domains;
+//   * the orientation field's coherence (the structure tensor of the gradient averaged over one
+//     wavelength): 1 where the pattern is locally one-dimensional (stripes, of any orientation),
+//     0 where it is isotropic (squares, hexagons, cells);
+//   * the connected components of the low and high regions: isolated holes inside one
+//     connected network of ridges (cellular).
+// All functions are pure. Walled axes: the field is not periodic there; smoothing renormalises
+// the Gaussian kernel at the walls, bonds do not cross them and points near them are left out.
+#include <string>
+#include <vector>
+
+#include "analysis/fields.hpp"
+
+namespace osc::analysis {
+
+// Which axes end at rigid sidewalls (system.walls "x", "y", "xy"); the others are periodic.
+struct Walls {
+  bool x = false, y = false;
+  bool any() const { return x || y; }
+};
+// Walls from system.walls ("none", "x", "y", "xy"); throws std::invalid_argument otherwise.
+Walls walls_from_string(const std::string& walls);
+
+// Gaussian smoothing exp(-r^2 / (2 width^2)) (width in sigma; kernel cut at 3 width), periodic
+// along the periodic axes; along a walled axis the kernel is cut at the walls and renormalised.
+std::vector<double> gaussian_smooth(const std::vector<double>& field, const Grid2D& grid, double width,
+                                    const Walls& walls);
+
+struct Point2 {
+  double x = 0, y = 0;  // [sigma]
+};
+
+// Local maxima (sign = +1) or minima (sign = -1) of a smoothed field g: cells whose value is the
+// extreme one over the disc of radius `radius` around them (ties to one cell), and beyond
+// mean(g) +- threshold_std x std(g) on their side. Cells within `edge` of a wall are not
+// candidates (the wall's own density layers make spurious extrema there). Cell centres.
+std::vector<Point2> find_extrema(const std::vector<double>& g, const Grid2D& grid, int sign, double radius,
+                                 double threshold_std, double edge, const Walls& walls);
+
+// The local bond order of a set of points: for each point |(1/m) sum_j exp(i m theta_j)| over
+// its m nearest neighbours (bonds to the nearest periodic image along periodic axes, none across
+// walls), averaged over the points at least `margin` from every wall. 1 for a perfect square
+// (m = 4) or triangular (m = 6) lattice of any orientation; Poisson points give about 0.44 (m = 4)
+// and 0.38 (m = 6). Also the mean nearest-neighbour distance over the same points. NaN (and
+// count 0) for fewer than m + 1 points or none averaged.
+struct BondOrder {
+  double psi = 0;
+  double nn_distance = 0;  // [sigma]
+  int count = 0;           // points averaged
+};
+BondOrder bond_order(const std::vector<Point2>& points, const Grid2D& grid, int m, const Walls& walls,
+                     double margin);
+
+// Mean coherence of the orientation field of g: the structure tensor J = <grad g grad g^T>
+// smoothed with a Gaussian of width `window`, per cell c = sqrt((Jxx - Jyy)^2 + 4 Jxy^2) /
+// (Jxx + Jyy), averaged with weight Jxx + Jyy over the cells at least `margin` from every wall.
+// 1 for stripes (whatever their orientation, and however it varies across domains larger than
+// the window), ~0 for squares, hexagons and isotropic cells.
+double orientation_coherence(const std::vector<double>& g, const Grid2D& grid, double window, double margin,
+                             const Walls& walls);
+
+// Cells: a network of thin ridges around isolated cells (or, half a period later, its inverse:
+// isolated peaks inside a network of thin troughs). The side of the thin network is the tail of
+// the distribution of g (skewness > 0: bright ridges, the cells are dark). The cores of the
+// other side, g beyond mean -+ 0.5 std, are 4-connected components (periodic along periodic
+// axes); those of area in [min_cell_area, max_cell_area] are cells.
+struct CellNetwork {
+  double skewness = 0;       // of g
+  int cells = 0;             // cores of cell size
+  double cell_fraction = 0;  // their area / the area of all cores
+};
+CellNetwork cell_network(const std::vector<double>& g, const Grid2D& grid, double min_cell_area,
+                         double max_cell_area, const Walls& walls);
+
+}  // namespace osc::analysis
