@@ -36,7 +36,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr int kPatternKinds = 5;  // analysis::PatternType
+constexpr int kPatternKinds = analysis::kPatternTypes;
 constexpr std::size_t kFig1Frames = 10;  // Fig. 1: amplitude averaged over ten strobed frames
 
 // The scalar columns of frames/ in analysis.h5, in order (units as in docs/outputs.md).
@@ -57,6 +57,8 @@ struct FrameResult {
   int stage = 0;
   double amplitude = 0, wavelength = 0;
   int pattern = 0;
+  std::string label, response;  // the pattern label and the response of the frame
+  double confidence = 0;
   analysis::KineticEnergies energies;
 };
 
@@ -226,6 +228,10 @@ int analyze_command(const AnalyzeOptions& o) {
     auto cd_series = io::H5Series::create(out, "frames/column_density", {hsize_t(cg.ny), hsize_t(cg.nx)}, "grains per cell");
     auto env_series = io::H5Series::create(out, "frames/envelope", {hsize_t(eg.ny), hsize_t(eg.nx)}, "sigma");
     auto prof_series = io::H5Series::create(out, "frames/profile", {hsize_t(cg.nx)}, "grains per cell");
+    std::vector<io::H5Series> evidence;  // the classifier's evidence, as in /strobe
+    for (const auto& [n, unit] : output::kPatternEvidence)
+      evidence.push_back(io::H5Series::create(out, std::string("frames/") + n, {}, unit));
+    output::ResponseTracker response;
 
     bool warned_K = false;
     for (std::uint64_t k = 0; k < gsd.frames(); k += static_cast<std::uint64_t>(o.every)) {
@@ -265,6 +271,12 @@ int analyze_command(const AnalyzeOptions& o) {
                             fr.energies.ratio};
       static_assert(std::size(row) == std::size(kFrameColumns));
       for (std::size_t c = 0; c < cols.size(); ++c) cols[c].append(&row[c]);
+      const auto resp = response.add(s.cycle, m.column_density.data, m.pattern.type == analysis::PatternType::Flat);
+      const std::vector<double> ev = output::pattern_evidence(m.pattern, resp);
+      for (std::size_t c = 0; c < evidence.size(); ++c) evidence[c].append(&ev[c]);
+      fr.label = m.pattern.label;
+      fr.confidence = m.pattern.confidence;
+      fr.response = analysis::to_string(resp.response);
       cd_series.append(m.column_density.data);
       env_series.append(m.envelope.data);
       prof_series.append(m.profile.data);
@@ -408,14 +420,14 @@ int analyze_command(const AnalyzeOptions& o) {
   // analysis.csv and the table on stdout.
   std::string csv =
       "stage,name,first_cycle,cycles,Gamma,frames,amplitude_frames,amplitude_mean,amplitude_std,"
-      "wavelength_mean,wavelength_std,n_flat,n_stripes,n_squares,n_hexagons,n_disordered,"
+      "wavelength_mean,wavelength_std,n_flat,n_stripes,n_squares,n_hexagons,n_disordered,n_cellular,"
       "rot_trans_ratio,impact_ft,collisions_per_grain\n";
   for (const auto& s : stages) {
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.index,
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.index,
                        csv_field(s.name), s.first_cycle, s.cycles, num(s.Gamma, 10), s.frames,
                        s.fig1_frames, num(s.amp_mean, 10), num(s.amp_std, 10), num(s.wl_mean, 10),
                        num(s.wl_std, 10), s.patterns[0], s.patterns[1], s.patterns[2], s.patterns[3],
-                       s.patterns[4], num(s.rot_trans, 10), num(s.impact_ft, 10),
+                       s.patterns[4], s.patterns[5], num(s.rot_trans, 10), num(s.impact_ft, 10),
                        num(s.collisions_per_grain, 10));
   }
   io::atomic_write_file(o.dir + "/analysis.csv", csv);

@@ -157,6 +157,10 @@ StrobeRecorder::StrobeRecorder(ResultsFile& file, const OutputSpec& out, double 
     names_.push_back(n);
     scalars_.push_back(open_series(file_.h5(), std::string("strobe/") + n, {}, unit, fresh));
   }
+  for (const auto& [n, unit] : kPatternEvidence) {
+    names_.push_back(n);
+    scalars_.push_back(open_series(file_.h5(), std::string("strobe/") + n, {}, unit, fresh));
+  }
   auto dims = [](int ny, int nx) { return std::vector<hsize_t>{static_cast<hsize_t>(ny), static_cast<hsize_t>(nx)}; };
   fields_.push_back(open_series(file_.h5(), "strobe/column_density", dims(ny_, nx_), "grains per cell", fresh));
   fields_.push_back(open_series(file_.h5(), "strobe/envelope", dims(env.ny, env.nx), "sigma", fresh));
@@ -169,7 +173,10 @@ StrobeRecorder::StrobeRecorder(ResultsFile& file, const OutputSpec& out, double 
                "coarse-grained volume fraction drops to 0.2 (paper Sec. IV A); profile: column "
                "density averaged over y; amplitude/wavelength/kx/ky: the most intense Fourier "
                "mode of the envelope (paper Fig. 1); pattern: 0 flat, 1 stripes, 2 squares, "
-               "3 hexagons, 4 disordered, from the column density (psi_m on the dominant ring)");
+               "3 hexagons, 4 disordered, 5 cellular, from the column density (src/analysis/pattern.hpp; "
+               "confidence, snr, coherence, psi4_local, psi6_local, cell_fraction: its evidence); "
+               "response: 2 f/2, 4 f/4, 0 undetermined, from corr2 (correlation with the frame 2 cycles "
+               "before; corr1: 1 cycle before)");
     h.set_attr("strobe", "grid", grid_);
     h.set_attr("strobe", "envelope_dx", env.dx);
     h.set_attr("strobe", "envelope_dy", env.dy);
@@ -182,10 +189,12 @@ void StrobeRecorder::on_sample(const sim::Engine& e, const sim::Context& ctx, co
   grids_.walls = {e.geometry().walls_x, e.geometry().walls_y};
   const StrobeMeasures m = measure_strobe(s, grids_);  // shared with `oscillon analyze`
   const auto& [cd, profile, env, mode, pat] = m;
-  const double row[] = {s.time, static_cast<double>(ctx.position.cycle),
-                        static_cast<double>(ctx.position.stage), mode.amplitude, mode.wavelength,
-                        mode.kx, mode.ky, static_cast<double>(static_cast<int>(pat.type)),
-                        pat.psi2, pat.psi4, pat.psi6, pat.wavelength, pat.contrast, s.plate_z, s.phase};
+  const FrameResponse resp = response_.add(ctx.position.cycle, cd.data, pat.type == analysis::PatternType::Flat);
+  std::vector<double> row = {s.time, static_cast<double>(ctx.position.cycle),
+                             static_cast<double>(ctx.position.stage), mode.amplitude, mode.wavelength,
+                             mode.kx, mode.ky, static_cast<double>(static_cast<int>(pat.type)),
+                             pat.psi2, pat.psi4, pat.psi6, pat.wavelength, pat.contrast, s.plate_z, s.phase};
+  for (double v : pattern_evidence(pat, resp)) row.push_back(v);
   for (std::size_t k = 0; k < scalars_.size(); ++k) scalars_[k].append(&row[k]);
   fields_[0].append(cd.data);
   fields_[1].append(env.data);
@@ -194,7 +203,16 @@ void StrobeRecorder::on_sample(const sim::Engine& e, const sim::Context& ctx, co
 
 std::string StrobeRecorder::save_state() const { return save_rows(all_series(*this)); }
 
-void StrobeRecorder::restore_state(std::string_view state) { truncate_rows(all_series(*this), state); }
+void StrobeRecorder::restore_state(std::string_view state) {
+  truncate_rows(all_series(*this), state);
+  // The response of the next frames needs the last two stored ones (bit-exact resume).
+  response_ = {};
+  const io::H5Series& cycle = scalars_.at(1);
+  const io::H5Series& cd = fields_.at(0);
+  const hsize_t n = std::min(cycle.size(), cd.size());
+  for (hsize_t i = n > 2 ? n - 2 : 0; i < n; ++i)
+    response_.add(static_cast<std::int64_t>(cycle.read_row(i).at(0)), cd.read_row(i), false);
+}
 
 // --- TrajectoryWriter -------------------------------------------------------------------------
 

@@ -81,6 +81,7 @@ class StrobeRecorder : public sim::Observer {
   std::vector<std::string> names_;
   std::vector<io::H5Series> scalars_;
   std::vector<io::H5Series> fields_;  // column_density, envelope, profile
+  ResponseTracker response_;          // the last two frames, for /strobe/response
 };
 
 // GSD trajectory of strobed particle snapshots (OVITO, python3-gsd).

@@ -13,6 +13,7 @@
 #include <variant>
 
 #include "analysis/pattern.hpp"
+#include "analysis/response.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
 #include "output/run_directory.hpp"
@@ -27,7 +28,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string pattern_label(double code) {
-  if (!(code >= 0 && code <= 4)) return "";
+  if (!(code >= 0 && code < analysis::kPatternTypes)) return "";
   return analysis::to_string(static_cast<analysis::PatternType>(static_cast<int>(code)));
 }
 
@@ -44,24 +45,6 @@ double sample_std(const std::vector<double>& v, const std::vector<std::size_t>& 
   double ss = 0;
   for (const std::size_t i : at) ss += (v.at(i) - m) * (v.at(i) - m);
   return std::sqrt(ss / static_cast<double>(at.size() - 1));
-}
-
-// Pearson correlation of two fields; NaN if either is constant.
-double correlation(const std::vector<double>& a, const std::vector<double>& b) {
-  const std::size_t n = std::min(a.size(), b.size());
-  if (n == 0) return kNaN;
-  double ma = 0, mb = 0;
-  for (std::size_t i = 0; i < n; ++i) ma += a[i], mb += b[i];
-  ma /= static_cast<double>(n);
-  mb /= static_cast<double>(n);
-  double sab = 0, saa = 0, sbb = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    sab += (a[i] - ma) * (b[i] - mb);
-    saa += (a[i] - ma) * (a[i] - ma);
-    sbb += (b[i] - mb) * (b[i] - mb);
-  }
-  if (saa <= 0 || sbb <= 0) return kNaN;
-  return sab / std::sqrt(saa * sbb);
 }
 
 std::vector<double> read_or_empty(const io::H5File& f, const std::string& name) {
@@ -181,8 +164,8 @@ void measure_results(const std::string& results_path, const RunConfig& config, P
   std::pair<int, std::size_t> best_vote{0, 0};
   for (const auto& [code, vote] : votes)
     if (best < 0 || vote > best_vote) best = code, best_vote = vote;
-  s.pattern = pattern_label(best);
   s.pattern_fraction = static_cast<double>(best_vote.first) / static_cast<double>(sel.size());
+  s.pattern = 2 * best_vote.first > static_cast<int>(sel.size()) ? pattern_label(best) : "mixed";
 
   s.pattern_wavelength = mean_of(f.read_double("strobe/pattern_wavelength"), sel);
   s.wavelength = mean_of(f.read_double("strobe/wavelength"), sel);
@@ -212,18 +195,14 @@ void measure_results(const std::string& results_path, const RunConfig& config, P
     for (std::size_t q = 0; q + lag < sel.size(); ++q) {
       const std::size_t i = sel[q], j = sel[q + lag];
       if (cycle.at(j) - cycle.at(i) != 2.0 || j >= cd.size()) continue;
-      const double c = correlation(row(i), row(j));
+      const double c = analysis::pearson_correlation(row(i), row(j));
       if (std::isnan(c)) continue;
       sum += c;
       ++pairs;
     }
     if (pairs > 0) s.frame_correlation = sum / pairs;
   }
-  s.response = "";
-  if (s.pattern != "flat" && !std::isnan(s.frame_correlation)) {
-    if (s.frame_correlation >= kResponseThreshold) s.response = "f/2";
-    if (s.frame_correlation <= -kResponseThreshold) s.response = "f/4";
-  }
+  s.response = s.pattern == "flat" ? "" : analysis::to_string(analysis::response_from_correlation(s.frame_correlation));
 }
 
 PointSummary summarize_point(const Sweep& sweep, const SweepDirectory& dir, std::size_t index) {

@@ -6,13 +6,15 @@
 // Measured on the strobed frames of the point's last stage (the measurement stage; of a run
 // that has not reached it, the latest stage with frames): the last min(10, n) frames, the
 // paper's Fig. 1 rule.
-//   pattern              the most frequent /strobe/pattern label of those frames (a tie goes to
-//                        the label seen last); pattern_fraction = its share of the frames
-//   response             "f/2" or "f/4": the sign of frame_correlation, the mean Pearson
-//                        correlation of /strobe/column_density between frames 2 cycles apart
-//                        (+1: the pattern repeats every 2 cycles, f/2; -1: it is inverted after 2
-//                        cycles and repeats after 4, f/4); "" when |correlation| < 0.2, for a
-//                        flat layer, or when the strobe interval is not 1 or 2 cycles
+//   pattern              the majority /strobe/pattern label of those frames (more than half of
+//                        them), else "mixed"; pattern_fraction = the share of the most frequent
+//                        label (a tie goes to the label seen last)
+//   response             "f/2" or "f/4": analysis::response_from_correlation (the rule of the
+//                        per-frame /strobe/response, analysis/response.hpp) of frame_correlation,
+//                        the mean Pearson correlation of /strobe/column_density between frames 2
+//                        cycles apart (+1: the pattern repeats every 2 cycles, f/2; -1: it is
+//                        inverted after 2 cycles and repeats after 4, f/4); "" when |correlation|
+//                        < 0.2, for a flat layer, or when the strobe interval is not 1 or 2 cycles
 //   pattern_wavelength, wavelength, amplitude (+ amplitude_std, sample std), psi2, psi4, psi6,
 //   contrast             means of the /strobe datasets of the same names over those frames
 //   collisions_per_grain, rot_trans_ratio   means of /timeseries over the same stage's cycles
@@ -29,7 +31,6 @@
 namespace osc::sweep {
 
 inline constexpr std::size_t kSummaryFrames = 10;
-inline constexpr double kResponseThreshold = 0.2;
 
 struct PointSummary {
   std::size_t index = 0;

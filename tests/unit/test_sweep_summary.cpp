@@ -149,13 +149,21 @@ TEST_F(SweepSummary, FlatLayersAndOtherStrobeIntervalsHaveNoResponse) {
   EXPECT_EQ(t.response, "");
 }
 
-TEST_F(SweepSummary, ATieGoesToTheLabelSeenLast) {
+// Issue 18: the label of the point is the majority (more than half) of its last frames' labels,
+// else "mixed"; pattern_fraction is the share of the most frequent one.
+TEST_F(SweepSummary, MajorityLabelOrMixed) {
   const std::vector<int> p = {0, 0, 1, 1, 1, 1, 1, 3, 3, 3, 3, 3};  // last 10: 5 stripes, 5 hexagons
   write_results(file("results.h5"), frames(p, false), stages_of_cycles());
   PointSummary s;
   osc::sweep::measure_results(file("results.h5"), sweep.points[0].config, s);
-  EXPECT_EQ(s.pattern, "hexagons");
+  EXPECT_EQ(s.pattern, "mixed");
   EXPECT_DOUBLE_EQ(s.pattern_fraction, 0.5);
+  const std::vector<int> q = {0, 0, 1, 1, 1, 1, 5, 5, 5, 5, 5, 5};  // last 10: 4 stripes, 6 cellular
+  write_results(file("results2.h5"), frames(q, false), stages_of_cycles());
+  PointSummary t;
+  osc::sweep::measure_results(file("results2.h5"), sweep.points[0].config, t);
+  EXPECT_EQ(t.pattern, "cellular");
+  EXPECT_DOUBLE_EQ(t.pattern_fraction, 0.6);
 }
 
 TEST_F(SweepSummary, PointsFromTheirDirectoriesAndTheTables) {
