@@ -14,6 +14,8 @@ namespace osc::analysis {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kShell = 1.3;      // first neighbour shell: within 1.3 x the nearest distance
+constexpr double kCoreLevel = 0.5;  // cell cores: beyond 0.5 std on the cells' side
 
 // One-dimensional Gaussian convolution of n samples (stride apart from `first`), periodic or cut
 // and renormalised at the ends.
@@ -121,7 +123,7 @@ std::vector<Point2> find_extrema(const std::vector<double>& g0, const Grid2D& gr
 BondOrder bond_order(const std::vector<Point2>& p, const Grid2D& grid, int m, const Walls& walls, double margin) {
   BondOrder b{kNaN, kNaN, 0};
   const std::size_t n = p.size();
-  if (n < static_cast<std::size_t>(m) + 1) return b;
+  if (n < 4) return b;
   const double Lx = grid.Lx(), Ly = grid.Ly();
   std::vector<std::pair<double, std::size_t>> d2(n);
   double psi = 0, nn = 0;
@@ -138,13 +140,22 @@ BondOrder bond_order(const std::vector<Point2>& p, const Grid2D& grid, int m, co
       const auto [dx, dy] = delta(j);
       d2[j] = {j == i ? std::numeric_limits<double>::infinity() : dx * dx + dy * dy, j};
     }
-    std::partial_sort(d2.begin(), d2.begin() + m, d2.end());
+    const int mm = std::min<int>(m, static_cast<int>(n) - 1);
+    std::partial_sort(d2.begin(), d2.begin() + mm, d2.end());
+    // A shell cut by a wall (or a set too small to hold m neighbours): only the neighbours of the
+    // first shell (<= 1.3 x the nearest).
+    const double d1 = std::sqrt(d2[0].first);
+    const bool cut = mm < m || wall_distance(p[i].x, p[i].y, grid, walls) < kShell * d1;
     std::complex<double> z;
-    for (int k = 0; k < m; ++k) {
+    int used = 0;
+    for (int k = 0; k < mm; ++k) {
+      if (cut && std::sqrt(d2[k].first) > kShell * d1) break;
       const auto [dx, dy] = delta(d2[k].second);
       z += std::polar(1.0, m * std::atan2(dy, dx));
+      ++used;
     }
-    psi += std::abs(z) / m;
+    if (used < 3) continue;
+    psi += std::abs(z) / used;
     nn += std::sqrt(d2[0].first);
     ++count;
   }
@@ -201,7 +212,7 @@ CellNetwork cell_network(const std::vector<double>& g, const Grid2D& grid, doubl
   const double sd = std::sqrt(m2);
   out.skewness = m3 / (m2 * sd);
   const int side = out.skewness >= 0 ? -1 : +1;  // the cores: dark cells under bright ridges
-  auto in_core = [&](std::size_t k) { return side * (g[k] - m) > 0.5 * sd; };
+  auto in_core = [&](std::size_t k) { return side * (g[k] - m) > kCoreLevel * sd; };
   std::vector<char> seen(n, 0);
   const double cell_area = grid.dx * grid.dy;
   double cores_area = 0, cells_area = 0;

@@ -48,10 +48,13 @@ std::vector<Point2> find_extrema(const std::vector<double>& g, const Grid2D& gri
 
 // The local bond order of a set of points: for each point |(1/m) sum_j exp(i m theta_j)| over
 // its m nearest neighbours (bonds to the nearest periodic image along periodic axes, none across
-// walls), averaged over the points at least `margin` from every wall. 1 for a perfect square
+// walls), averaged over the points at least `margin` from every wall. A point closer to a wall
+// than 1.3 x its nearest-neighbour distance has its neighbour shell cut by the wall: only the
+// neighbours within 1.3 x that distance count (at least 3, else the point is left out), so that
+// a lattice against a wall keeps its order; likewise every point of a set of fewer than m + 1. 1 for a perfect square
 // (m = 4) or triangular (m = 6) lattice of any orientation; Poisson points give about 0.44 (m = 4)
 // and 0.38 (m = 6). Also the mean nearest-neighbour distance over the same points. NaN (and
-// count 0) for fewer than m + 1 points or none averaged.
+// count 0) for fewer than 4 points or none averaged.
 struct BondOrder {
   double psi = 0;
   double nn_distance = 0;  // [sigma]

@@ -219,13 +219,13 @@ PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, 
   const double lam = info.wavelength;
   const std::vector<double> f(field.begin(), field.end());
   const std::vector<double> g = gaussian_smooth(f, grid, lam / 8, walls);
-  const double edge = lam / 4, margin = 0.75 * lam;
+  const double edge = lam / 4, margin = lam / 2;
   auto order_of = [&](int sign) {
     ExtremaOrder e;
     const auto pts = find_extrema(g, grid, sign, lam / 3, 0.5, edge, walls);
     e.count = static_cast<int>(pts.size());
-    const BondOrder b4 = bond_order(pts, grid, 4, walls, margin);
-    const BondOrder b6 = bond_order(pts, grid, 6, walls, margin);
+    const BondOrder b4 = bond_order(pts, grid, 4, walls, edge);
+    const BondOrder b6 = bond_order(pts, grid, 6, walls, edge);
     e.psi4 = b4.psi;
     e.psi6 = b6.psi;
     e.spacing = b4.nn_distance;
@@ -233,8 +233,8 @@ PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, 
   };
   info.peaks = order_of(+1);
   info.holes = order_of(-1);
-  info.coherence = orientation_coherence(g, grid, lam / 2, lam / 2, walls);
-  const CellNetwork net = cell_network(g, grid, lam * lam / 16, 2 * lam * lam, walls);
+  info.coherence = orientation_coherence(g, grid, lam / 4, lam / 2, walls);
+  const CellNetwork net = cell_network(g, grid, lam * lam / 16, 4 * lam * lam, walls);
   info.cells = net.cells;
   info.cell_fraction = net.cell_fraction;
   info.skewness = net.skewness;

@@ -27,7 +27,7 @@
 //  3. Local order, on the field smoothed with a Gaussian of width lambda / 8 (local_order.hpp):
 //     the peaks and the holes (extrema over a disc of radius lambda / 3 beyond 0.5 std; none
 //     within lambda / 4 of a wall), their nearest-neighbour bond order psi4 (4 neighbours) and
-//     psi6 (6 neighbours) averaged over those at least 0.75 lambda from the walls, and their mean
+//     psi6 (6 neighbours; shells cut by a wall: its first shell only), and their mean
 //     nearest-neighbour distance a; the coherence of the orientation field (window lambda / 2);
 //     the cells (local_order.hpp: the cores on the side opposite the distribution's tail, of area
 //     (lambda/4)^2 ... 2 lambda^2) and the skewness of the smoothed field.

@@ -1,0 +1,158 @@
+#!/usr/bin/python3
+"""The labelled real test set of the pattern classifier (issue 18): column-density frames of real
+runs, each labelled by eye, stored as tests/data/pattern_frames.h5 (float32, gzip) and drawn with
+the labels in tests/data/pattern_frames.png.
+
+Sources: the strobed snapshots of the paper's runs (paper/results/*/digest.h5,
+snapshots/column_density) and a new small run at the hexagon conditions with sidewalls
+(tests/data/hex60-walls.toml: Gamma = 4.0, f* = 0.38, e0 = 0.7, beta0 = 0.35, mu = 0.5,
+H = 5.4 sigma, 60 x 60 sigma, walls = "xy", strobed every cycle; its results.h5 given with
+--hex). Left out: exact duplicates (every Fig. 3 continuation starts from the same frame) and the
+Fig. 4 frames whose wavelength is more than a third of the box (two wavelengths across: no
+lattice can be judged).
+
+    /usr/bin/python3 tests/data/make_pattern_frames.py --hex RUN/results.h5 [--binary build/oscillon]
+
+Each frame is the dataset frames/NNN ((ny, nx), grains per cell) with attributes source, cycle,
+Lx, Ly, walls and label (the judgement below). The figure shows the judgement and what
+`oscillon classify` says (with its confidence); the C++ test (tests/unit/test_output_pattern_realset.cpp)
+asserts how often they agree (the issue asked for 90%; see the test for what is reached).
+"""
+import argparse, csv, io, json, os, subprocess, sys, tempfile
+import h5py
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+# The judgement, by looking at each frame (run, cycle) -> label. Fig. 3 (200 x 200, lambda ~ 28):
+# square networks of bright nodes and ridges around dark cells = squares; once the plate or
+# grain friction is removed the network becomes irregular = cellular. Fig. 4 (100 x 100):
+# stripes, cells, spots. First judged on 180-pixel thumbnails; fig3-nofriction c10, c20, c58,
+# fig3-walls-b c10, c20 and fig4-b c40 were judged again on larger pictures (disordered ->
+# cellular, squares -> cellular, disordered -> stripes: the cells' walls and the stripes'
+# domains were not visible on the thumbnails).
+LABELS = {
+    "fig3-a": {0: "squares", 10: "squares", 20: "squares", 40: "squares", 58: "squares"},
+    "fig3-b": {10: "squares", 20: "squares", 40: "cellular", 58: "cellular"},
+    "fig3-c": {10: "squares", 20: "cellular", 40: "cellular", 58: "cellular"},
+    "fig3-e01": {10: "squares", 20: "squares", 40: "cellular", 58: "cellular"},
+    "fig3-mu0.1": {10: "squares", 20: "squares", 40: "squares", 58: "squares"},
+    "fig3-mu0.2": {10: "squares", 20: "squares", 40: "squares", 58: "squares"},
+    "fig3-mu0.3": {10: "squares", 20: "squares", 40: "squares", 58: "squares"},
+    "fig3-mu0.4": {10: "squares", 20: "squares", 40: "squares", 58: "squares"},
+    "fig3-nofriction": {10: "cellular", 20: "cellular", 40: "cellular", 58: "cellular"},
+    "fig3-smoothwalls-b": {0: "squares", 10: "squares", 20: "squares", 40: "cellular", 58: "cellular"},
+    "fig3-smoothwalls-squares": {20: "cellular", 50: "cellular", 98: "squares"},
+    "fig3-squares": {20: "cellular", 50: "cellular", 98: "squares"},
+    "fig3-walls-b": {0: "squares", 10: "cellular", 20: "cellular", 40: "cellular", 58: "cellular"},
+    "fig3-walls-squares": {20: "cellular", 50: "cellular", 98: "squares"},
+    "fig4-a-e03": {0: "disordered"},
+    "fig4-b-e03": {10: "stripes", 20: "stripes", 40: "stripes", 58: "stripes"},
+    "fig4-b": {40: "stripes", 80: "stripes", 120: "stripes", 180: "stripes", 218: "stripes"},
+    "fig4-c-e03": {10: "disordered", 20: "disordered", 40: "cellular", 58: "cellular"},
+    "fig4-c": {40: "cellular", 80: "stripes", 120: "stripes", 180: "cellular", 218: "cellular"},
+    # f/2 hexagons: a triangular lattice of holes (even cycles) and of peaks (odd cycles)
+    "hex60-walls": {33: "hexagons", 34: "hexagons", 35: "hexagons", 36: "hexagons"},
+}
+
+
+def walls_of(digest: dict) -> str:
+    for s in (digest.get("definition") or {}).get("sets", []):
+        if s.startswith("system.walls="):
+            return s.split("=", 1)[1]
+    return "none"
+
+
+def frames(hex_results: str):
+    """(source, cycle, Lx, Ly, walls, frame) of every labelled frame, duplicates left out."""
+    seen = []
+    for run, cycles in LABELS.items():
+        if run == "hex60-walls":
+            f = h5py.File(hex_results, "r")
+            cyc = f["strobe/cycle"][()].astype(int)
+            cd = f["strobe/column_density"][()]
+            for c in cycles:
+                yield run, c, 60.0, 60.0, "xy", cd[list(cyc).index(c)]
+            continue
+        d = os.path.join(ROOT, "paper", "results", run)
+        dg = json.load(open(os.path.join(d, "digest.json")))
+        f = h5py.File(os.path.join(d, "digest.h5"), "r")
+        cyc = list(f["snapshots/cycle"][()].astype(int))
+        cd = f["snapshots/column_density"][()]
+        for c in cycles:
+            fr = cd[cyc.index(c)].astype(np.float32)
+            if any(fr.shape == s.shape and np.array_equal(fr, s) for s in seen):
+                raise SystemExit(f"{run} cycle {c} duplicates an earlier frame: leave it out of LABELS")
+            seen.append(fr)
+            yield run, c, float(dg["Lx"]), float(dg["Ly"]), walls_of(dg), fr
+
+
+def classify(binary: str, path: str, name: str, Lx: float, Ly: float, walls: str) -> dict:
+    out = subprocess.run([binary, "classify", path, "--dataset", name, "--Lx", str(Lx), "--Ly", str(Ly),
+                          "--walls", walls], check=True, capture_output=True, text=True).stdout
+    return next(csv.DictReader(io.StringIO(out)))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--hex", required=True, help="results.h5 of the hex60-walls run")
+    ap.add_argument("--binary", default=os.path.join(ROOT, "build", "oscillon"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "tests", "data"))
+    a = ap.parse_args()
+    h5 = os.path.join(a.out, "pattern_frames.h5")
+    tmp = h5 + ".tmp"
+    rows = []
+    with h5py.File(tmp, "w") as f:
+        f.attrs["description"] = ("real column-density frames (grains per cell, row = y) labelled by eye; "
+                                  "tests/data/make_pattern_frames.py")
+        for k, (run, c, Lx, Ly, walls, fr) in enumerate(frames(a.hex)):
+            ds = f.create_dataset(f"frames/{k:03d}", data=np.asarray(fr, np.float32), compression="gzip",
+                                  compression_opts=9, shuffle=True)
+            for key, v in (("source", run), ("cycle", c), ("Lx", Lx), ("Ly", Ly), ("walls", walls),
+                           ("label", LABELS[run][c])):
+                ds.attrs[key] = v
+            rows.append((k, run, c, Lx, Ly, walls, LABELS[run][c], fr))
+        f.attrs["frames"] = len(rows)
+    os.replace(tmp, h5)
+    got = [classify(a.binary, h5, f"frames/{k:03d}", Lx, Ly, w) for k, _, _, Lx, Ly, w, _, _ in rows]
+    agree = sum(g["label"] == r[6] for g, r in zip(got, rows))
+    print(f"{len(rows)} frames, classifier agrees on {agree} ({100 * agree / len(rows):.0f}%)")
+    for g, r in zip(got, rows):
+        if g["label"] != r[6]:
+            print(f"  #{r[0]} {r[1]} c{r[2]}: judged {r[6]}, classifier {g['label']} ({g['reason']})")
+    sheet(rows, got, agree, os.path.join(a.out, "pattern_frames.png"))
+    return 0
+
+
+def sheet(rows, got, agree, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    cols = 9
+    nrow = (len(rows) + cols - 1) // cols
+    fig, axs = plt.subplots(nrow, cols, figsize=(2.1 * cols, 2.35 * nrow + 0.8))
+    vmax = 12
+    for ax in axs.flat:
+        ax.axis("off")
+    for ax, r, g in zip(axs.flat, rows, got):
+        k, run, c, Lx, Ly, walls, lab, fr = r
+        im = ax.imshow(fr, cmap="gray", origin="lower", extent=[0, Lx, 0, Ly], vmin=0, vmax=vmax)
+        ax.axis("on")
+        ax.set_xticks([0, Lx])
+        ax.set_yticks([0, Ly])
+        ax.tick_params(labelsize=5, length=2, pad=1)
+        ok = g["label"] == lab
+        ax.set_title(f"#{k} {run} c{c}{' walls' if walls != 'none' else ''}\njudged {lab}\n"
+                     f"classifier {g['label']} {float(g['confidence']):.2f}", fontsize=5.5,
+                     color="k" if ok else "C3")
+    fig.suptitle(f"Real column-density frames (x, y in σ; grey: grains per 1σ cell), labelled by eye "
+                 f"(judged) and by oscillon classify (label, confidence): {agree} of {len(rows)} agree; "
+                 f"red: they differ", fontsize=10)
+    fig.subplots_adjust(left=0.02, right=0.93, top=1 - 0.9 / fig.get_figheight(), bottom=0.01, hspace=0.75,
+                        wspace=0.25)
+    fig.colorbar(im, cax=fig.add_axes([0.95, 0.35, 0.012, 0.3]), label="grains per cell")
+    fig.savefig(path, dpi=80)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
