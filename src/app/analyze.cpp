@@ -25,6 +25,7 @@
 #include "io/gsd_reader.hpp"
 #include "io/h5.hpp"
 #include "io/run_file.hpp"
+#include "output/contact_sheet.hpp"
 #include "output/run_directory.hpp"
 #include "output/strobe_measure.hpp"
 #include "sim/setup.hpp"
@@ -37,7 +38,8 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kPatternKinds = analysis::kPatternTypes;
-constexpr std::size_t kFig1Frames = 10;  // Fig. 1: amplitude averaged over ten strobed frames
+constexpr std::size_t kFig1Frames = 10;
+constexpr std::size_t kSheetPanels = 36;  // frames on images/contact_sheet.png  // Fig. 1: amplitude averaged over ten strobed frames
 
 // The scalar columns of frames/ in analysis.h5, in order (units as in docs/outputs.md).
 const std::pair<const char*, const char*> kFrameColumns[] = {
@@ -212,6 +214,7 @@ int analyze_command(const AnalyzeOptions& o) {
   // analysis.h5, written to a temporary name and renamed when complete.
   const std::string h5_path = o.dir + "/analysis.h5", h5_tmp = h5_path + ".tmp";
   std::vector<FrameResult> frames;
+  std::vector<output::SheetPanel> panels;  // the contact sheet
   Comparison cmp;
   struct RemoveOnError {  // no half-written analysis.h5.tmp left behind
     std::string path;
@@ -277,6 +280,9 @@ int analyze_command(const AnalyzeOptions& o) {
       fr.label = m.pattern.label;
       fr.confidence = m.pattern.confidence;
       fr.response = analysis::to_string(resp.response);
+      panels.push_back({m.column_density, fmt::format("c {} {} {:.2f}", s.cycle, fr.label, fr.confidence),
+                        fmt::format("{}{}lambda {:.1f}", fr.response, fr.response.empty() ? "" : " ",
+                                    m.pattern.wavelength)});
       cd_series.append(m.column_density.data);
       env_series.append(m.envelope.data);
       prof_series.append(m.profile.data);
@@ -417,6 +423,16 @@ int analyze_command(const AnalyzeOptions& o) {
   fs::rename(h5_tmp, h5_path);
   tmp_guard.done = true;
 
+  // The contact sheet: at most kSheetPanels frames, evenly spaced, the last one included.
+  const std::string sheet = o.dir + "/images/contact_sheet.png";
+  {
+    std::vector<output::SheetPanel> shown;
+    const std::size_t n = panels.size(), every = std::max<std::size_t>(1, (n + kSheetPanels - 1) / kSheetPanels);
+    for (std::size_t i = n == 0 ? 0 : (n - 1) % every; i < n; i += every) shown.push_back(std::move(panels[i]));
+    fs::create_directories(o.dir + "/images");
+    output::write_contact_sheet(sheet, "strobed frames: cycle, pattern label, confidence", shown);
+  }
+
   // analysis.csv and the table on stdout.
   std::string csv =
       "stage,name,first_cycle,cycles,Gamma,frames,amplitude_frames,amplitude_mean,amplitude_std,"
@@ -472,7 +488,7 @@ int analyze_command(const AnalyzeOptions& o) {
       fmt::print("  E_trans, E_rot vs /timeseries at the same instant ({} frames): max relative diff {}\n",
                  cmp.energy_frames, num(cmp.energy_rel, 3));
   }
-  fmt::print("wrote {} and {}\n", h5_path, o.dir + "/analysis.csv");
+  fmt::print("wrote {}, {} and {}\n", h5_path, o.dir + "/analysis.csv", sheet);
   return kExitOk;
 }
 
