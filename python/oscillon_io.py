@@ -41,7 +41,7 @@ __all__ = [
 ]
 
 # strobe/pattern codes (analysis/pattern.hpp, PatternType).
-PATTERN_LABELS = {0: "flat", 1: "stripes", 2: "squares", 3: "hexagons", 4: "disordered"}
+PATTERN_LABELS = {0: "flat", 1: "stripes", 2: "squares", 3: "hexagons", 4: "disordered", 5: "cellular"}
 
 
 def drive_gamma(A: float, f: float, gravity: float = 1.0) -> float:

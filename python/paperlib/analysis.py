@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections import Counter
 import textwrap
 import traceback
 from typing import Dict, List, Optional, Tuple
@@ -18,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from oscillon_io import PATTERN_LABELS
 
 from .common import DPI, finite, log, nan
-from .digest import NU_T, bond_order, fig2_frames, local_wander, pattern_peaks
+from .digest import NU_T, bond_order, classify_frames, digest_walls, fig2_frames, local_wander, pattern_peaks
 from .results import nan_for_null, read_digest, read_digest_arrays
 from .runs import FIG3_MU_W, Run
 
@@ -347,17 +348,45 @@ def order_kept(prep: dict, cont: dict) -> dict:
     return res
 
 
-def report_patterns(digests: Dict[str, dict]) -> dict:
+def report_patterns(digests: Dict[str, dict], labels: Optional[Dict[str, List[dict]]] = None) -> dict:
     """Figs. 3 and 4: every case's pattern summary (the friction threshold and the comparisons
     are drawn from them in build_report); a run not finished yet is marked "partial" (its
-    cycles done and state): it is shown, and given no verdict."""
+    cycles done and state): it is shown, and given no verdict. labels: per run name, the
+    classifier's labels of its snapshots (snapshot_labels): "snapshots" lists them (t, label,
+    confidence) and "majority_snapshots" is the majority label of those at t >= 0 in the
+    second half of the snapshots' times ("mixed" without a majority)."""
     out = {}
     for v, dg in digests.items():
         a = dg.get("analysis")
         if a and dg.get("state") != "finished":
             a = {**a, "partial": f"{dg.get('cycles_done', '?')}/{dg.get('cycles', '?')} cycles, "
                                  f"{dg.get('state', '?')}"}
+        snaps = (labels or {}).get(dg.get("name", ""))
+        if a is not None and snaps:
+            a = {**a, "snapshots": snaps}
+            ts = [x["t"] for x in snaps]
+            late = [x["label"] for x in snaps if x["t"] >= 0 and x["t"] >= max(ts) / 2]
+            top = Counter(late).most_common(1)
+            a["majority_snapshots"] = top[0][0] if top and 2 * top[0][1] > len(late) else "mixed"
         out[v] = a
+    return out
+
+
+def snapshot_labels(binary: Optional[str], digests: Dict[str, dict], arrays) -> Dict[str, List[dict]]:
+    """Per run with snapshots/column_density in its digest.h5: the label of each snapshot by the
+    one classifier (`oscillon classify`, digest.classify_frames), with its time t. Empty when
+    the binary is not there (the report then says so)."""
+    out: Dict[str, List[dict]] = {}
+    if not binary or not os.access(binary, os.X_OK):
+        return out
+    for dg in digests.values():
+        a = arrays(dg)
+        if "snapshots/column_density" not in a:
+            continue
+        rows = classify_frames(binary, a["snapshots/column_density"], float(dg["Lx"]), float(dg["Ly"]),
+                               digest_walls(dg))
+        out[dg["name"]] = [{"t": int(t), "label": r["label"], "confidence": r["confidence"],
+                            "reason": r["reason"]} for t, r in zip(a["snapshots/t"], rows)]
     return out
 
 
@@ -418,10 +447,12 @@ def plot_stripes(osc: dict, arrays: Dict[str, np.ndarray], path: str) -> bool:
 
 
 def snapshot_grid(rows: List[Tuple[str, dict, Dict[str, np.ndarray]]], path: str, title: str,
-                  local_order: bool = False) -> bool:
+                  local_order: bool = False, labels: Optional[Dict[str, List[dict]]] = None) -> bool:
     """rows: (label, digest, the arrays of its digest.h5): one row of panels per run, one panel
-    per frame of its snapshots/*, titled with its time and its pattern label and global psi4, or
-    (local_order) with the local square order of its peaks where the digest has it."""
+    per frame of its snapshots/*, titled with its time, its pattern label and confidence by the
+    classifier (labels, snapshot_labels; without them the label the run recorded) and, as
+    evidence, the global psi4 or (local_order) the local square order of its peaks where the
+    digest has it."""
     rows = [r for r in rows if "snapshots/column_density" in r[2]]
     if not rows:
         return False
@@ -451,11 +482,13 @@ def snapshot_grid(rows: List[Tuple[str, dict, Dict[str, np.ndarray]]], path: str
                 walls = "xy" if "walls" in str(dg.get("variant", "")) else "none"  # FIG3_WALLS
                 loc = bond_order(pattern_peaks(a["snapshots/column_density"][j].astype(float), Lx,
                                                Ly, lam), Lx, Ly, 4, walls, lam)
-            if loc is not None and finite(loc):  # Fig. 3's measure (the label is the global one)
-                ax.set_title(f"t = {t}T\n[local square order {loc:.2f}]", fontsize=7)
+            snaps = (labels or {}).get(dg.get("name", ""))
+            lab = (f"{snaps[j]['label']} {snaps[j]['confidence']:.2f}" if snaps and j < len(snaps)
+                   else PATTERN_LABELS.get(int(a["snapshots/pattern"][j]), "?") + " (run)")
+            if loc is not None and finite(loc):  # Fig. 3's local measure, as evidence
+                ax.set_title(f"t = {t}T: {lab}\n[local square order {loc:.2f}]", fontsize=7)
             else:
-                lab = PATTERN_LABELS.get(int(a["snapshots/pattern"][j]), "?")
-                ax.set_title(f"t = {t}T\n[{lab}, psi4 {float(a['snapshots/psi4'][j]):.2f}]",
+                ax.set_title(f"t = {t}T: {lab}\n[global psi4 {float(a['snapshots/psi4'][j]):.2f}]",
                              fontsize=7)
             if j == 0:
                 ax.set_ylabel(label, fontsize=8)
@@ -493,8 +526,9 @@ def run_summary(dg: Optional[dict]) -> dict:
 
 
 def analyse(runs: List[Run], digests: Dict[str, dict], results_dir: str,
-            fig_dir: str) -> Tuple[dict, Dict[str, str]]:
-    """The report's numbers and figures, from the digests alone."""
+            fig_dir: str, binary: Optional[str] = None) -> Tuple[dict, Dict[str, str]]:
+    """The report's numbers and figures, from the digests alone (and the oscillon binary, whose
+    `classify` labels the digests' snapshots: the one pattern classifier)."""
     results = {"info": {r.name: run_summary(digests.get(r.name)) for r in runs}}
     by_role: Dict[str, Dict[str, dict]] = {}
     for r in runs:
@@ -505,6 +539,9 @@ def analyse(runs: List[Run], digests: Dict[str, dict], results_dir: str,
             by_role.setdefault(r.role, {})[r.variant or r.name] = dg
     arrays = lambda dg: read_digest_arrays(results_dir, dg["name"])  # noqa: E731
     os.makedirs(fig_dir, exist_ok=True)
+    labels = snapshot_labels(binary, {d["name"]: d for r in ("fig3", "fig4") for d in by_role.get(r, {}).values()},
+                             arrays)
+    results["snapshot_labels_by"] = "oscillon classify" if labels else ""
     figs: Dict[str, str] = {}
 
     def do_fig1(dg):
@@ -539,7 +576,7 @@ def analyse(runs: List[Run], digests: Dict[str, dict], results_dir: str,
     def grid(dg, key, file, title, cases):
         rows = [(label, dg[v], arrays(dg[v])) for v, label in cases if v in dg]
         p = os.path.join(fig_dir, file)
-        if snapshot_grid(rows, p, title, local_order=key.startswith("fig3")):
+        if snapshot_grid(rows, p, title, local_order=key.startswith("fig3"), labels=labels):
             figs[key] = p
 
     def box(key, dg):  # the system of a figure's runs, for its heading
@@ -548,7 +585,7 @@ def analyse(runs: List[Run], digests: Dict[str, dict], results_dir: str,
             f"{n:,} grains in {lx:g}σ × {ly:g}σ" for n, lx, ly in sizes)
 
     def do_fig3(dg):
-        results["fig3"] = report_patterns(dg)
+        results["fig3"] = report_patterns(dg, labels)
         box("fig3", dg)
         grid(dg, "fig3", "fig3_column_density.png", "Fig. 3: column density (white = more grains); "
              "t = 0: (b) mu_w = 0, (c) mu_w = 0 and e0_w = 0.5, (a) unchanged",
@@ -568,7 +605,7 @@ def analyse(runs: List[Run], digests: Dict[str, dict], results_dir: str,
             figs["fig3_order"] = p
 
     def do_fig4(dg):
-        results["fig4"] = report_patterns(dg)
+        results["fig4"] = report_patterns(dg, labels)
         box("fig4", dg)
         grid(dg, "fig4", "fig4_column_density.png",
              "Fig. 4: frictionless grains, column density after the switch at t = 0",

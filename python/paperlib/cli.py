@@ -183,7 +183,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         pipe.outcome.setdefault(r.name, dg.get("state", "not started"))
         if dg.get("error") and dg.get("state") != "finished":
             pipe.messages.setdefault(r.name, dg["error"])
-    results, figs = analyse(runs, digests, results_dir, fig_dir)
+    results, figs = analyse(runs, digests, results_dir, fig_dir, binary)
     wall = time.monotonic() - t_start
     if pipe.started:
         pipe.timings.setdefault("_pipeline", []).append(

@@ -394,6 +394,40 @@ def pattern_summary(run: RunDir, stage: Optional[int] = None) -> dict:
             "pattern_wavelength": float(np.mean(st["pattern_wavelength"][half]))}
 
 
+def digest_walls(dg: dict) -> str:
+    """system.walls of a digest's run ("none" unless its definition sets it)."""
+    for s in (dg.get("definition") or {}).get("sets", []):
+        if str(s).startswith("system.walls="):
+            return str(s).split("=", 1)[1]
+    return "none"
+
+
+def classify_frames(binary: str, frames: np.ndarray, Lx: float, Ly: float, walls: str = "none") -> List[dict]:
+    """The pattern label of column-density frames (frames × ny × nx, grains per cell) by the
+    one classifier, `oscillon classify` (src/analysis/pattern.hpp): per frame a dict of its CSV
+    row (label, confidence, wavelength, snr, coherence, psi4_peaks, ..., reason; numbers as
+    floats). Raises RuntimeError when the binary fails."""
+    import csv
+    import io as _io
+    import os
+    import subprocess
+    import tempfile
+
+    import h5py
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "frames.h5")
+        with h5py.File(path, "w") as f:
+            f.create_dataset("frames", data=np.asarray(frames, dtype=np.float32))
+        r = subprocess.run([binary, "classify", path, "--dataset", "frames", "--Lx", repr(float(Lx)),
+                            "--Ly", repr(float(Ly)), "--walls", walls], capture_output=True, text=True)
+        if r.returncode != 0:
+            raise RuntimeError(f"oscillon classify failed ({r.returncode}): {r.stderr.strip()}")
+    rows = []
+    for row in csv.DictReader(_io.StringIO(r.stdout)):
+        rows.append({k: (v if k in ("label", "reason") else float(v)) for k, v in row.items()})
+    return rows
+
+
 def pattern_peaks(frame: np.ndarray, Lx: float, Ly: float, wavelength: float) -> np.ndarray:
     """The peaks of a column-density frame (ny × nx over Lx × Ly, periodic): the field smoothed
     with a Gaussian of width wavelength/8, its local maxima over a disc of radius wavelength/3

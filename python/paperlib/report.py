@@ -478,8 +478,13 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
         for extra in ("threshold", "sidewalls", "e03", "order", "stripes"):
             if f"{key}_{extra}" in figs:
                 sec += [f"![{key} {extra}]({rel(figs[f'{key}_{extra}'])})", ""]
-        sec += ["Pattern labels of the f/2-strobed column density (`strobe/pattern`; counts over "
-                "the stage after t = 0, and over its second half), mean ψ2, ψ4, ψ6 and contrast "
+        sec += ["Pattern labels of the snapshots above by the classifier (`oscillon classify`, "
+                "src/analysis/pattern.hpp: the one used by the runs' /strobe, `oscillon analyze` "
+                "and the sweep summary; label and confidence per snapshot time, and the majority "
+                "of the second half's snapshots, which the verdicts use). The labels the run "
+                "recorded in `strobe/pattern` (counts over "
+                "the stage after t = 0, and over its second half; by the classifier of the run's "
+                "oscillon version), mean ψ2, ψ4, ψ6 and contrast "
                 "over the second half. ψ2, ψ4, ψ6 are global: the angular order of the power "
                 "spectrum's ring, which a pattern broken into domains of several orientations "
                 "loses. ψ4 loc and ψ6 loc are local: the mean over the pattern's peaks (maxima "
@@ -487,15 +492,18 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
                 "half a standard deviation above the mean) of |Σ exp(imθ)|/m over each peak's "
                 "m nearest neighbours (m = 4, 6), 1 for a perfect square (triangular) lattice "
                 "whatever its orientation, 0.44 (0.36) for random points; second-half means.", "",
-                "| case | paper | labels (all) | labels (2nd half) | ψ2 | ψ4 | ψ6 | ψ4 loc | ψ6 loc | contrast | λ / σ |",
-                "|---|---|---|---|---|---|---|---|---|---|---|"]
+                "| case | paper | snapshots (classifier) | majority (2nd half) | recorded labels (all) | recorded (2nd half) | ψ2 | ψ4 | ψ6 | ψ4 loc | ψ6 loc | contrast | λ / σ |",
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for v in sorted(f, key=case_order):
             p = f[v]
             if not p:
                 continue
             lab = lambda c: ", ".join(f"{k} {n}" for k, n in sorted(c.items(), key=lambda kv: -kv[1]))
             case = v + (f" (partial: {p['partial']})" if p.get("partial") else "")
-            sec.append(f"| {case} | {paper_text.get(v, 'stable squares (t < 0)')} | {lab(p['labels'])} | "
+            snaps = ", ".join(f"{x['t']}T {x['label']} {x['confidence']:.2f}" for x in p.get("snapshots", []))
+            majority = p.get("majority_snapshots", p["majority_late"])
+            sec.append(f"| {case} | {paper_text.get(v, 'stable squares (t < 0)')} | {snaps or '–'} | "
+                       f"{majority} | {lab(p['labels'])} | "
                        f"{lab(p['labels_late'])} | {p['psi2']:.2f} | {p['psi4']:.2f} | {p['psi6']:.2f} | "
                        f"{fnum(p.get('psi4_local', nan()))} | {fnum(p.get('psi6_local', nan()))} | "
                        f"{p['contrast']:.1f} | {p['pattern_wavelength']:.1f} |")
@@ -504,16 +512,16 @@ def build_report(mode: str, pipe: Pipeline, runs: List[Run], results: dict, figs
             expect = {"fig4": {"a": "stripes", "b": "stripes"}}.get(key, {}).get(v)
             if expect:
                 R.compare(f"{key} ({v}): majority pattern label in the second half",
-                          paper_text.get(v, "squares"), p["majority_late"], p["majority_late"] == expect)
+                          paper_text.get(v, "squares"), majority, majority == expect)
             # Sec. IV B: e0 = 0.3 "did not yield stable patterns": the frictional grains'
             # squares (a) and hexagons (c) do not form (for (b), stripes form at e0 = 0.7 too).
             frictional = {"fig4": {"a-e03": "squares", "c-e03": "hexagons"}}.get(key, {}).get(v)
             if frictional:
                 R.compare(f"{key} ({v}): the frictional grains' {frictional} form at e0 = 0.3",
                           "no (\"did not yield stable patterns\")",
-                          f"{p['majority_late']} (ψ4 loc {fnum(p.get('psi4_local', nan()))}, "
+                          f"{majority} (ψ4 loc {fnum(p.get('psi4_local', nan()))}, "
                           f"ψ6 loc {fnum(p.get('psi6_local', nan()))})",
-                          p["majority_late"] != frictional,
+                          majority != frictional,
                           note="majority pattern label in the second half")
         if key == "fig3":
             sec += fig3_order_section(f, paper_text, R)

@@ -27,6 +27,7 @@ double tukey(double u, double taper) {  // u in (0, 1): position / side
   return 1.0;
 }
 constexpr double kTaper = 0.1;
+constexpr int kLatticePoints = 7;  // a lattice label needs a point and its 6 neighbours
 
 // Excess over a threshold, relative to the distance from the threshold to 1 (NaN -> -inf).
 double excess(double x, double xmin) {
@@ -256,6 +257,7 @@ PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, 
   auto best = [&](int m, double psi_min, double lo, double hi) {
     Lattice L;
     for (const auto& [ex, of] : {std::pair{&info.peaks, "peaks"}, std::pair{&info.holes, "holes"}}) {
+      if (ex->count < kLatticePoints) continue;
       const double psi = m == 4 ? ex->psi4 : ex->psi6;
       const double a = ex->spacing / lam;
       if (!(a >= lo && a <= hi)) continue;

@@ -40,7 +40,8 @@
 //   hexagons   the larger psi6 of peaks or holes >= 0.69, with a / lambda in [0.8, 1.6]
 //              (triangular lattice of peaks or holes: a = 2 lambda / sqrt 3)
 //   squares    the larger psi4 of peaks or holes >= 0.72, with a / lambda in [0.7, 1.4] (a = lambda)
-//              (when both lattices pass, the one further above its threshold, relative to 1)
+//              (when both lattices pass, the one further above its threshold, relative to 1;
+//              a lattice of peaks or holes needs at least 7 of them: a point and its neighbours)
 //   cellular   at least 4 cells, cell_fraction >= 0.5, and |skewness| >= 2 sqrt(6 / n_patches)
 //              (twice the standard error of the skewness of a Gaussian field sampled at
 //              n_patches = area / (lambda / 2)^2 independent patches: a thin network, not the
