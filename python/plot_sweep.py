@@ -5,7 +5,8 @@
 
 Reads SWEEP_DIR/summary.csv (one row per point, docs/outputs.md "Sweep directories") and writes
   phase-diagram.png  Gamma against f*, one symbol and colour per pattern type (flat, stripes,
-                     squares, hexagons, disordered), filled for an f/2 response and open for f/4
+                     squares, hexagons, disordered, cellular; mixed: no majority), filled for an f/2
+                     response and open for f/4
                      (the `response` column), as in the phase diagrams of vibrated-layer papers;
                      one panel per combination of the other axes (e.g. grains.mu = 0 and 0.5)
   wavelength.png     dominant wavelength lambda / H (`pattern_wavelength` / `H`) against f* for
@@ -43,6 +44,8 @@ STYLE = OrderedDict([
     ("squares", ("s", "#d62728", 46)),
     ("hexagons", ("h", "#2ca02c", 60)),
     ("disordered", ("X", "#444444", 44)),
+    ("cellular", ("p", "#ff7f0e", 52)),
+    ("mixed", ("*", "#9467bd", 60)),  # no label has a majority of the point's last frames
 ])
 PATTERNED = ("stripes", "squares", "hexagons")
 DRIVE_KEYS = ("Gamma", "fstar", "A", "f")  # axes that place a point in the (f*, Gamma) plane
