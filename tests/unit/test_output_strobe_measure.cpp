@@ -1,5 +1,5 @@
-// The strobe's pattern label of a column density (output/strobe_measure: classify_pattern and
-// the post-rule for flat layers).
+// The strobe's pattern label of a column density (analysis::classify_column_density: flat
+// against shot noise) and the per-frame response (output/strobe_measure: ResponseTracker).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -55,6 +55,48 @@ TEST(StrobePatternLabel, WeakPatternOfSeveralOrientationsIsNotFlat) {
   ASSERT_LE(sum2 / n - mean * mean, 2.0 * mean);  // the case the rule is about
   EXPECT_GT(p.contrast, 20.0);
   EXPECT_NE(p.label, "flat");
+}
+
+}  // namespace
+
+namespace {
+
+// The per-frame response (analysis/response.hpp via output::ResponseTracker): an f/2 pattern
+// strobed every cycle alternates between a pattern and its complement (frames 1 cycle apart
+// anti-correlated, 2 apart alike: f/2); an f/4 one is inverted after 2 cycles (f/4); frames
+// strobed every 2 cycles see only corr2; the first frames and a flat layer have none.
+TEST(StrobeResponse, HalfAndQuarterFromFramesTwoCyclesApart) {
+  const int n = 64;
+  auto field = [&](double sign, double shift) {
+    std::vector<double> f(n * n);
+    for (int iy = 0; iy < n; ++iy)
+      for (int ix = 0; ix < n; ++ix)
+        f[iy * n + ix] = 5 + sign * std::cos(2 * kPi * (ix + shift) / 16) * std::cos(2 * kPi * iy / 16);
+    return f;
+  };
+  using osc::analysis::Response;
+  osc::output::ResponseTracker half, quarter, every2;
+  for (int c = 0; c < 6; ++c) {
+    const auto h = half.add(c, field(c % 2 ? -1 : 1, 0), false);
+    // f/4: period 4 cycles; frames 2 apart inverted, 1 apart shifted by a quarter wavelength
+    const auto q = quarter.add(c, field((c / 2) % 2 ? -1 : 1, (c % 2) * 4.0), false);
+    if (c < 2) {
+      EXPECT_EQ(h.response, Response::None);
+      EXPECT_TRUE(std::isnan(h.corr2));
+      continue;
+    }
+    EXPECT_EQ(h.response, Response::Half) << c;
+    EXPECT_NEAR(h.corr1, -1.0, 1e-9);
+    EXPECT_NEAR(h.corr2, 1.0, 1e-9);
+    EXPECT_EQ(q.response, Response::Quarter) << c;
+    EXPECT_NEAR(q.corr2, -1.0, 1e-9);
+    EXPECT_STREQ(osc::analysis::to_string(q.response), "f/4");
+  }
+  for (int c = 0; c < 8; c += 2) {
+    const auto r = every2.add(c, field(1, 0), c > 4);  // the last frame flat
+    EXPECT_TRUE(std::isnan(r.corr1));
+    EXPECT_EQ(r.response, c == 0 || c > 4 ? Response::None : Response::Half) << c;
+  }
 }
 
 }  // namespace
