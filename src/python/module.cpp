@@ -634,7 +634,7 @@ PYBIND11_MODULE(_oscillon, m) {
       "Azimuthal average S(k) of the power spectrum: returns (k [1/sigma], S, modes per bin).");
   py::class_<analysis::PatternInfo>(m, "PatternInfo", "Pattern type and wavelength of a field (analysis/pattern.hpp).")
       .def_readonly("label", &analysis::PatternInfo::label,
-                    "'flat', 'stripes', 'squares', 'hexagons' or 'disordered'")
+                    "'flat', 'stripes', 'squares', 'hexagons', 'disordered' or 'cellular'")
       .def_readonly("k_star", &analysis::PatternInfo::k_star, "dominant wavenumber [1/sigma]")
       .def_readonly("wavelength", &analysis::PatternInfo::wavelength, "2 pi / k* [sigma]")
       .def_readonly("psi2", &analysis::PatternInfo::psi2)
@@ -644,6 +644,10 @@ PYBIND11_MODULE(_oscillon, m) {
       .def_readonly("contrast", &analysis::PatternInfo::contrast)
       .def_readonly("mean", &analysis::PatternInfo::mean)
       .def_readonly("rms", &analysis::PatternInfo::rms)
+      .def_readonly("confidence", &analysis::PatternInfo::confidence, "0.5 (at the threshold) to 1")
+      .def_readonly("reason", &analysis::PatternInfo::reason, "the rule that decided, with its numbers")
+      .def_readonly("snr", &analysis::PatternInfo::snr, "pattern rms over the cell-averaged shot noise")
+      .def_readonly("coherence", &analysis::PatternInfo::coherence, "orientation field (1: stripes)")
       .def("__repr__", [](const analysis::PatternInfo& p) {
         return py::str("PatternInfo('{}', wavelength={:.4g}, psi2={:.3f}, psi4={:.3f}, psi6={:.3f})")
             .format(p.label, p.wavelength, p.psi2, p.psi4, p.psi6);
@@ -656,12 +660,13 @@ PYBIND11_MODULE(_oscillon, m) {
       "IV B-C; the rule is analysis/pattern.hpp's).");
   m.def(
       "pattern_label",
-      [](const Array& column_density, double Lx, double Ly) {
-        return output::classify_column_density(field_from(column_density, Lx, Ly));
+      [](const Array& column_density, double Lx, double Ly, const std::string& walls) {
+        return analysis::classify_column_density(field_from(column_density, Lx, Ly), analysis::walls_from_string(walls));
       },
-      "column_density"_a, "Lx"_a, "Ly"_a,
-      "The pattern of a column density as results.h5's /strobe/pattern labels it (classify_pattern with the "
-      "run's rule for flat layers, output/strobe_measure.hpp). Returns a PatternInfo; .label is the name.");
+      "column_density"_a, "Lx"_a, "Ly"_a, "walls"_a = "none",
+      "The pattern of a column density as results.h5's /strobe/pattern labels it (analysis/pattern.hpp: flat "
+      "against the shot noise, local order of peaks and holes, orientation field, cells; walls as system.walls). "
+      "Returns a PatternInfo; .label is the name, .confidence and .reason the evidence.");
   py::class_<analysis::HydroProfiles>(m, "HydroProfiles",
                                       "Volume fraction nu(z) and granular temperature T_g(z) binned in height above "
                                       "the plate's lowest point and drive phase (paper Fig. 5), accumulated over "
