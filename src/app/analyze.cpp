@@ -25,6 +25,7 @@
 #include "io/gsd_reader.hpp"
 #include "io/h5.hpp"
 #include "io/run_file.hpp"
+#include "output/contact_sheet.hpp"
 #include "output/run_directory.hpp"
 #include "output/strobe_measure.hpp"
 #include "sim/setup.hpp"
@@ -36,8 +37,9 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr int kPatternKinds = 5;  // analysis::PatternType
-constexpr std::size_t kFig1Frames = 10;  // Fig. 1: amplitude averaged over ten strobed frames
+constexpr int kPatternKinds = analysis::kPatternTypes;
+constexpr std::size_t kFig1Frames = 10;
+constexpr std::size_t kSheetPanels = 36;  // frames on images/contact_sheet.png  // Fig. 1: amplitude averaged over ten strobed frames
 
 // The scalar columns of frames/ in analysis.h5, in order (units as in docs/outputs.md).
 const std::pair<const char*, const char*> kFrameColumns[] = {
@@ -57,6 +59,8 @@ struct FrameResult {
   int stage = 0;
   double amplitude = 0, wavelength = 0;
   int pattern = 0;
+  std::string label, response;  // the pattern label and the response of the frame
+  double confidence = 0;
   analysis::KineticEnergies energies;
 };
 
@@ -159,7 +163,8 @@ int analyze_command(const AnalyzeOptions& o) {
     return stages.back().index;
   };
 
-  const output::StrobeGrids grids = output::strobe_grids(cfg.output, cfg.system.Lx, cfg.system.Ly);
+  const output::StrobeGrids grids = output::strobe_grids(cfg.output, cfg.system.Lx, cfg.system.Ly,
+                                                                {cfg.system.walls_x, cfg.system.walls_y});
 
   // results.h5: the strobe rows by cycle, the time series.
   std::string results_path;
@@ -209,6 +214,7 @@ int analyze_command(const AnalyzeOptions& o) {
   // analysis.h5, written to a temporary name and renamed when complete.
   const std::string h5_path = o.dir + "/analysis.h5", h5_tmp = h5_path + ".tmp";
   std::vector<FrameResult> frames;
+  std::vector<output::SheetPanel> panels;  // the contact sheet
   Comparison cmp;
   struct RemoveOnError {  // no half-written analysis.h5.tmp left behind
     std::string path;
@@ -225,6 +231,10 @@ int analyze_command(const AnalyzeOptions& o) {
     auto cd_series = io::H5Series::create(out, "frames/column_density", {hsize_t(cg.ny), hsize_t(cg.nx)}, "grains per cell");
     auto env_series = io::H5Series::create(out, "frames/envelope", {hsize_t(eg.ny), hsize_t(eg.nx)}, "sigma");
     auto prof_series = io::H5Series::create(out, "frames/profile", {hsize_t(cg.nx)}, "grains per cell");
+    std::vector<io::H5Series> evidence;  // the classifier's evidence, as in /strobe
+    for (const auto& [n, unit] : output::kPatternEvidence)
+      evidence.push_back(io::H5Series::create(out, std::string("frames/") + n, {}, unit));
+    output::ResponseTracker response;
 
     bool warned_K = false;
     for (std::uint64_t k = 0; k < gsd.frames(); k += static_cast<std::uint64_t>(o.every)) {
@@ -264,6 +274,15 @@ int analyze_command(const AnalyzeOptions& o) {
                             fr.energies.ratio};
       static_assert(std::size(row) == std::size(kFrameColumns));
       for (std::size_t c = 0; c < cols.size(); ++c) cols[c].append(&row[c]);
+      const auto resp = response.add(s.cycle, m.column_density.data, m.pattern.type == analysis::PatternType::Flat);
+      const std::vector<double> ev = output::pattern_evidence(m.pattern, resp);
+      for (std::size_t c = 0; c < evidence.size(); ++c) evidence[c].append(&ev[c]);
+      fr.label = m.pattern.label;
+      fr.confidence = m.pattern.confidence;
+      fr.response = analysis::to_string(resp.response);
+      panels.push_back({m.column_density, fmt::format("c {} {} {:.2f}", s.cycle, fr.label, fr.confidence),
+                        fmt::format("{}{}lambda {:.1f}", fr.response, fr.response.empty() ? "" : " ",
+                                    m.pattern.wavelength)});
       cd_series.append(m.column_density.data);
       env_series.append(m.envelope.data);
       prof_series.append(m.profile.data);
@@ -404,17 +423,27 @@ int analyze_command(const AnalyzeOptions& o) {
   fs::rename(h5_tmp, h5_path);
   tmp_guard.done = true;
 
+  // The contact sheet: at most kSheetPanels frames, evenly spaced, the last one included.
+  const std::string sheet = o.dir + "/images/contact_sheet.png";
+  {
+    std::vector<output::SheetPanel> shown;
+    const std::size_t n = panels.size(), every = std::max<std::size_t>(1, (n + kSheetPanels - 1) / kSheetPanels);
+    for (std::size_t i = n == 0 ? 0 : (n - 1) % every; i < n; i += every) shown.push_back(std::move(panels[i]));
+    fs::create_directories(o.dir + "/images");
+    output::write_contact_sheet(sheet, "strobed frames: cycle, pattern label, confidence", shown);
+  }
+
   // analysis.csv and the table on stdout.
   std::string csv =
       "stage,name,first_cycle,cycles,Gamma,frames,amplitude_frames,amplitude_mean,amplitude_std,"
-      "wavelength_mean,wavelength_std,n_flat,n_stripes,n_squares,n_hexagons,n_disordered,"
+      "wavelength_mean,wavelength_std,n_flat,n_stripes,n_squares,n_hexagons,n_disordered,n_cellular,"
       "rot_trans_ratio,impact_ft,collisions_per_grain\n";
   for (const auto& s : stages) {
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.index,
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.index,
                        csv_field(s.name), s.first_cycle, s.cycles, num(s.Gamma, 10), s.frames,
                        s.fig1_frames, num(s.amp_mean, 10), num(s.amp_std, 10), num(s.wl_mean, 10),
                        num(s.wl_std, 10), s.patterns[0], s.patterns[1], s.patterns[2], s.patterns[3],
-                       s.patterns[4], num(s.rot_trans, 10), num(s.impact_ft, 10),
+                       s.patterns[4], s.patterns[5], num(s.rot_trans, 10), num(s.impact_ft, 10),
                        num(s.collisions_per_grain, 10));
   }
   io::atomic_write_file(o.dir + "/analysis.csv", csv);
@@ -459,7 +488,7 @@ int analyze_command(const AnalyzeOptions& o) {
       fmt::print("  E_trans, E_rot vs /timeseries at the same instant ({} frames): max relative diff {}\n",
                  cmp.energy_frames, num(cmp.energy_rel, 3));
   }
-  fmt::print("wrote {} and {}\n", h5_path, o.dir + "/analysis.csv");
+  fmt::print("wrote {}, {} and {}\n", h5_path, o.dir + "/analysis.csv", sheet);
   return kExitOk;
 }
 
