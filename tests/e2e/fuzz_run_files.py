@@ -43,7 +43,7 @@ VALUES = ["0", "-1", "1", "2", "-0.0", "0.5", "1e-300", "-1e-300", "1e-10", "1e3
 
 
 def resolved_keys():
-    out = subprocess.run([OSC, "check", write("base.toml", BASE)], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run([OSC, "check", "--full", write("base.toml", BASE)], capture_output=True, text=True, check=True).stdout
     doc = tomllib.loads(out)
     keys = [("system", k) for k in doc["system"]] + [("output", k) for k in doc["output"]]
     for section in ("grains", "plate", "sidewalls", "drive"):
