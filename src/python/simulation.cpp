@@ -154,11 +154,7 @@ Simulation::Outcome Simulation::run(std::optional<std::int64_t> cycles, const st
   try {
     outcome = sim_->run(stop);
   } catch (const std::exception& e) {  // the dynamics could not go on (or an I/O error), or a callback threw
-    running_ = false;
-    failure_ = fmt::format("at cycle {}: {}", sim_->position().cycle, e.what());
-    if (session_) session_->status("failed", sim_->position());
-    log(fmt::format("error at cycle {}: {} (the last checkpoint is still valid)", sim_->position().cycle, e.what()));
-    close_session();
+    fail(e);
     throw;
   }
   running_ = false;
@@ -191,6 +187,14 @@ Simulation::Outcome Simulation::run(std::optional<std::int64_t> cycles, const st
   return was_interrupted ? Outcome::Interrupted : Outcome::Paused;
 }
 
+void Simulation::fail(const std::exception& e) {
+  running_ = false;
+  failure_ = fmt::format("at cycle {}: {}", sim_->position().cycle, e.what());
+  if (session_) session_->status("failed", sim_->position());
+  log(fmt::format("error at cycle {}: {} (the last checkpoint is still valid)", sim_->position().cycle, e.what()));
+  close_session();
+}
+
 void Simulation::advance_to_phase(double phase) {
   check_usable();
   if (!in_cycle() && !finished()) open_session();
@@ -198,11 +202,7 @@ void Simulation::advance_to_phase(double phase) {
   try {
     sim_->advance_to_phase(phase);
   } catch (const sim::SimulationError& e) {
-    running_ = false;
-    failure_ = fmt::format("at cycle {}: {}", sim_->position().cycle, e.what());
-    if (session_) session_->status("failed", sim_->position());
-    log(fmt::format("error at cycle {}: {} (the last checkpoint is still valid)", sim_->position().cycle, e.what()));
-    close_session();
+    fail(e);
     throw;
   } catch (...) {
     running_ = false;

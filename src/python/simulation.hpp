@@ -70,6 +70,8 @@ class Simulation {
   void check_usable() const;
   void open_session();   // with a directory: the files, observers restored from the checkpoint
   void close_session();
+  // A run that could not go on: recorded as failed (status, log), the directory released.
+  void fail(const std::exception& e);
   void rebuild_simulation();
   void apply_change(const std::vector<std::string>& changes);
   void log(const std::string& msg);
