@@ -207,6 +207,10 @@ std::string run_summary(const RunConfig& config, const std::string& source) {
                        what.empty() ? std::string() : "  " + what);
     prev = &s.params;
   }
+  if (config.settle.frames > 0)
+    out += fmt::format("settle     the last stage ends once the pattern label and wavelength (within {:g}%) have been "
+                       "stable over {} strobed frames; its {} cycles are the cap (the cost below is the cap's)\n",
+                       100.0 * config.settle.wavelength_tol, config.settle.frames, grouped(config.stages.back().cycles));
 
   const CostEstimate cost = estimate_cost(config);
   const double t = cost.core_seconds;

@@ -143,6 +143,13 @@ int execute(output::Session& session, sim::Engine& engine, sim::RunPosition pos,
   session.status("finished", sim.position());
   log(fmt::format("finished {} cycles: {} grain-grain, {} grain-plate, {} grain-wall collisions",
                   sim.position().cycle, c.pair, c.plate, c.sidewall + c.lid));
+  if (const std::string settle = session.settle_state("finished"); !settle.empty())
+    log(settle == "settled"
+            ? fmt::format("settled: the pattern label and wavelength were stable over {} strobed frames (settle rule){}",
+                          session.config.settle.frames, sim.ended_early() ? ", the last stage ended early" : "")
+            : fmt::format("unsettled: the last stage reached its cap of {} cycles before the pattern label and "
+                          "wavelength were stable over {} strobed frames",
+                          session.config.stages.back().cycles, session.config.settle.frames));
   return kExitOk;
 }
 
@@ -210,7 +217,7 @@ int resume_command(const std::string& dir, bool quiet) {
   std::int64_t total = 0;
   for (const auto& s : config.stages) total += s.cycles;
   output::Log log(d.log(), quiet);
-  if (ck.position.cycle >= total) {
+  if (ck.position.cycle >= total || previous == "finished") {  // (finished early: the settle rule)
     log(fmt::format("{} already finished ({} cycles)", dir, total));
     return kExitOk;
   }

@@ -164,7 +164,7 @@ struct Outcome {
   std::size_t point = 0;
   Result result = Result::Error;
   double wall = 0;      // seconds this process ran (0 when none was started)
-  std::string message;  // for Failed / Error
+  std::string message;  // for Failed / Error; for Finished, the settle rule's verdict (may be empty)
 };
 
 struct Started {
@@ -358,7 +358,8 @@ class PointRunner {
     const std::string name = sweep_.points[i].name;
     const std::string run_dir = dir_.point(name);
     const PointState state = sweep::point_state(run_dir);
-    if (rc == kExitOk && state == PointState::Finished) return {i, Result::Finished, wall, {}};
+    if (rc == kExitOk && state == PointState::Finished)
+      return {i, Result::Finished, wall, sweep::point_settle(run_dir)};  // message: the settle rule's verdict
     if (state == PointState::Failed) return {i, Result::Failed, wall, last_line(run_dir + "/log.txt")};
     if (rc == kExitStopped || (stopping_ && (rc == 130 || rc == 128 + SIGTERM || rc == 128 + SIGINT)))
       return {i, Result::Stopped, wall, {}};
@@ -397,8 +398,9 @@ class Tally {
       case Result::Finished:
         ++finished_;
         walls_.push_back(o.wall);
-        report_(fmt::format("[{}/{}] done   {}  {}: finished in {}{}{}", settled(), total_, name,
-                            sweep_.describe(o.point), duration(o.wall), where, eta(running_elapsed)));
+        report_(fmt::format("[{}/{}] done   {}  {}: finished in {}{}{}{}", settled(), total_, name,
+                            sweep_.describe(o.point), duration(o.wall), o.message.empty() ? "" : ", " + o.message, where,
+                            eta(running_elapsed)));
         break;
       case Result::WasFinished:
         ++finished_;
@@ -685,6 +687,7 @@ RunTotals mpi_dispatcher(PointRunner& runner, Queue& queue, int size, Tally& tal
         Outcome o{static_cast<std::size_t>(msg[0]), static_cast<Result>(static_cast<int>(msg[1])), msg[2], {}};
         if (o.result == Result::Failed || o.result == Result::WasFailed || o.result == Result::Error)
           o.message = runner.failure_message(o.point, o.result);  // from the files (a shared file system)
+        if (o.result == Result::Finished) o.message = sweep::point_settle(runner.point_dir(o.point));
         if (o.result == Result::Busy) queue.retry_later(o.point);
         tally.outcome(o, rank_name(worker), elapsed_running());
       }

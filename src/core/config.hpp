@@ -83,10 +83,20 @@ struct OutputSpec {
   std::int64_t field_phases = 20;   // drive-phase bins of the hydrodynamic fields per cycle
 };
 
+// The settle rule (analysis/settle.hpp): the last stage ends before its `cycles` (then the cap)
+// once the pattern label and wavelength of its strobed frames have been stable over `frames`
+// consecutive frames. Used by the phase-diagram maps (docs/phase-diagrams.md).
+struct SettleSpec {
+  std::int64_t frames = 0;      // consecutive strobed frames of the last stage; 0 = off
+  double wavelength_tol = 0.1;  // allowed relative spread of the wavelength over them:
+                                // max |lambda_i - median| <= wavelength_tol * median
+};
+
 struct RunConfig {
   SystemSpec system;
   std::vector<Stage> stages;  // at least one
   OutputSpec output;
+  SettleSpec settle;
 };
 
 }  // namespace osc

@@ -279,6 +279,14 @@ const std::vector<Key<OutputSpec>>& output_keys() {
   return keys;
 }
 
+const std::vector<Key<SettleSpec>>& settle_keys() {
+  static const std::vector<Key<SettleSpec>> keys = {
+      integer("frames", &SettleSpec::frames, closed(0, limits::kMaxCycles)),
+      number("wavelength_tol", &SettleSpec::wavelength_tol, open_closed(0, 1)),
+  };
+  return keys;
+}
+
 // The plain keys of a [[stage]] table (its sub-tables are read separately).
 const std::vector<Key<Stage>>& stage_keys() {
   static const std::vector<Key<Stage>> keys = {
@@ -297,7 +305,7 @@ const std::vector<Key<TopLevel>>& top_keys() {
   return keys;
 }
 const std::vector<std::string> kTopTables = {"system", "grains", "plate", "sidewalls",
-                                             "drive",  "output", "stage"};
+                                             "drive",  "output", "settle", "stage"};
 
 struct RampSpec {
   std::string key;
@@ -756,6 +764,8 @@ RunConfig interpret(const toml::table& doc, const Reader& r, std::vector<Restate
   const Parameters base = apply_parameters(Parameters{}, read_parameter_tables(doc, "", 0, r), "", r);
   if (const toml::table* table = r.subtable(doc, "", "output"))
     apply(config.output, r.read(*table, "output", "in [output]", output_keys()), output_keys());
+  if (const toml::table* table = r.subtable(doc, "", "settle"))
+    apply(config.settle, r.read(*table, "settle", "in [settle]", settle_keys()), settle_keys());
 
   const toml::node* stages = doc.get("stage");
   if (stages != nullptr && top.count("cycles") != 0)
@@ -845,6 +855,19 @@ void check_feasible(const RunConfig& c, const Reader& r) {
   }
   if (!(static_cast<double>(total) <= limits::kMaxCycles))
     refuse("cycles", fmt::format("the stages add up to {} cycles: allowed at most {}", total, num(limits::kMaxCycles)));
+
+  // The settle rule needs its frames within the last stage (strobed on cycles c with
+  // c % strobe_every == 0, c counted from the run's start), or it could never be met.
+  if (c.settle.frames > 0) {
+    const Stage& last = c.stages.back();
+    const std::int64_t start = total - last.cycles, every = c.output.strobe_every;
+    const std::int64_t strobed = (total - 1) / every - (start - 1 + every) / every + 1;
+    if (c.settle.frames > strobed)
+      refuse("settle.frames",
+             fmt::format("settle.frames = {} strobed frames cannot fit the last stage '{}': its {} cycles hold {} "
+                         "frames (output.strobe_every = {}); allowed at most {}, or lengthen the stage",
+                         c.settle.frames, last.name, last.cycles, strobed, every, strobed));
+  }
 
   // The grains fit: under a lid, the lattice sites between plate and lid at t = 0.
   const sim::Geometry geo = sim::geometry_of(s);
@@ -1224,6 +1247,8 @@ std::string to_toml(const RunConfig& config) {
   std::string out = "# oscillon run file: the fully resolved configuration\n\n";
   out += toml_section("[system]", config.system, system_keys()) + "\n";
   out += toml_section("[output]", config.output, output_keys());
+  // Only when on: the configurations (and checkpoints) of runs without the rule stay as they were.
+  if (config.settle.frames > 0) out += "\n" + toml_section("[settle]", config.settle, settle_keys());
   for (const Stage& s : config.stages) {
     out += "\n" + toml_section("[[stage]]", s, stage_keys());
     for (const std::string section : {"grains", "plate", "sidewalls"})
@@ -1237,6 +1262,7 @@ std::string to_json(const RunConfig& config) {
   nlohmann::ordered_json j;
   j["system"] = json_section(config.system, system_keys());
   j["output"] = json_section(config.output, output_keys());
+  if (config.settle.frames > 0) j["settle"] = json_section(config.settle, settle_keys());
   j["stage"] = nlohmann::ordered_json::array();
   for (const Stage& s : config.stages) {
     nlohmann::ordered_json stage = json_section(s, stage_keys());

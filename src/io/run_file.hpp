@@ -55,6 +55,15 @@
 //   dz = 0.5              float > 0              slab thickness of the hydrodynamic fields [sigma]
 //   field_phases = 20     integer >= 1           drive-phase bins per cycle
 //
+//   [settle]              the settle rule (analysis/settle.hpp; the phase-diagram maps): the
+//                         last stage ends early, its `cycles` being the cap, once its strobed
+//                         frames have kept one pattern label and wavelength over `frames` frames
+//   frames = 0            integer >= 0           consecutive strobed frames of the last stage;
+//                                                0 = off (the last stage runs all its cycles).
+//                                                At most the frames the last stage holds
+//   wavelength_tol = 0.1  float in (0, 1]        allowed spread of the pattern wavelength over
+//                                                those frames, relative to their median
+//
 // Limits. Besides each key's range above (where the tables in run_file.cpp give a maximum, e.g.
 // N <= 1e8, K >= 1e-3, gravity in [1e-6, 1e6], Gamma <= 1000, mu <= 1000, field_phases <= 1000,
 // cycles and every *_every <= 1e9), a run file is refused, naming the key and the range, when the
@@ -212,7 +221,8 @@ Parameters change_parameters(const Parameters& current, const std::vector<std::s
 // every cycle (output.strobe_every = 1), so that the f/2 response shows.
 RunConfig demo_config();
 
-// The resolved configuration as a run file: [system], [output] and every stage written out as a
+// The resolved configuration as a run file: [system], [output], [settle] (only when
+// settle.frames > 0) and every stage written out as a
 // [[stage]] with all four parameter tables; the drive is written in its active form only
 // ((Gamma, fstar) or (A, f)). For every config that parse_run_file returns,
 // parse_run_file(to_toml(c)) reproduces c exactly (floats are written in shortest round-trip

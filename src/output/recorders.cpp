@@ -141,9 +141,10 @@ void SeriesRecorder::restore_state(std::string_view state) { truncate_rows(all_s
 
 // --- StrobeRecorder ---------------------------------------------------------------------------
 
-StrobeRecorder::StrobeRecorder(ResultsFile& file, const OutputSpec& out, double Lx, double Ly, bool fresh)
+StrobeRecorder::StrobeRecorder(ResultsFile& file, const OutputSpec& out, double Lx, double Ly, bool fresh,
+                               const SettleSpec& settle, std::int32_t settle_stage)
     : file_(file), every_(out.strobe_every), phase_(out.strobe_phase), grid_(out.grid),
-      dz_(out.envelope_dz) {
+      dz_(out.envelope_dz), settle_(settle), settle_stage_(settle_stage) {
   grids_ = strobe_grids(out, Lx, Ly);
   const auto& cd = grids_.column;
   const auto& env = grids_.envelope;
@@ -201,6 +202,7 @@ void StrobeRecorder::on_sample(const sim::Engine& e, const sim::Context& ctx, co
   fields_[0].append(cd.data);
   fields_[1].append(env.data);
   fields_[2].append(profile.data);
+  if (ctx.position.stage == settle_stage_) settle_.add({pat.type, pat.wavelength});
 }
 
 std::string StrobeRecorder::save_state() const { return save_rows(all_series(*this)); }
@@ -214,6 +216,20 @@ void StrobeRecorder::restore_state(std::string_view state) {
   const hsize_t n = std::min(cycle.size(), cd.size());
   for (hsize_t i = n > 2 ? n - 2 : 0; i < n; ++i)
     response_.add(static_cast<std::int64_t>(cycle.read_row(i).at(0)), cd.read_row(i), false);
+  // The settle rule's window: the last stored frames of the settle stage, oldest first.
+  settle_.reset();
+  const auto window = static_cast<hsize_t>(std::max<std::int64_t>(settle_.rule().frames, 0));
+  const auto column = [&](const char* name) -> const io::H5Series& {
+    return scalars_.at(static_cast<std::size_t>(std::find(names_.begin(), names_.end(), name) - names_.begin()));
+  };
+  const io::H5Series &stage = column("stage"), &pattern = column("pattern"), &wavelength = column("pattern_wavelength");
+  hsize_t first = stage.size();
+  while (first > 0 && stage.size() - first < window &&
+         static_cast<std::int32_t>(stage.read_row(first - 1).at(0)) == settle_stage_)
+    --first;
+  for (hsize_t i = first; i < stage.size(); ++i)
+    settle_.add({static_cast<analysis::PatternType>(static_cast<int>(pattern.read_row(i).at(0))),
+                 wavelength.read_row(i).at(0)});
 }
 
 // --- TrajectoryWriter -------------------------------------------------------------------------

@@ -11,6 +11,7 @@
 #include "io/gsd.hpp"
 #include "io/h5.hpp"
 #include "output/results_file.hpp"
+#include "analysis/settle.hpp"
 #include "output/strobe_measure.hpp"
 #include "sim/observer.hpp"
 
@@ -58,12 +59,19 @@ class SeriesRecorder : public sim::Observer {
 // `every` cycles (the paper's f/2 strobing: every 2 cycles at phase 0).
 class StrobeRecorder : public sim::Observer {
  public:
-  StrobeRecorder(ResultsFile& file, const OutputSpec& out, double Lx, double Ly, bool fresh);
+  // `settle`: the settle rule (analysis/settle.hpp) watched over the frames of stage
+  // `settle_stage` (the run's last); settle.frames = 0: never ends the run.
+  StrobeRecorder(ResultsFile& file, const OutputSpec& out, double Lx, double Ly, bool fresh,
+                 const SettleSpec& settle = {}, std::int32_t settle_stage = -1);
   sim::Trigger trigger() const override { return {every_, phase_, 1}; }
   void on_sample(const sim::Engine& e, const sim::Context& ctx, const sim::Sample&) override;
+  void on_stage_start(const sim::Engine&, const sim::Context&) override { settle_.reset(); }
+  bool ends_run(const sim::Context&) const override { return settle_.settled(); }
   std::string name() const override { return "strobe"; }
   std::string save_state() const override;
   void restore_state(std::string_view state) override;
+  // The settle rule holds over the last frames of the settle stage.
+  bool settled() const { return settle_.settled(); }
 
   // Calls f on every series this recorder appends to, in checkpoint order.
   template <class Self, class F>
@@ -82,6 +90,8 @@ class StrobeRecorder : public sim::Observer {
   std::vector<io::H5Series> scalars_;
   std::vector<io::H5Series> fields_;  // column_density, envelope, profile
   ResponseTracker response_;          // the last two frames, for /strobe/response
+  analysis::SettleTracker settle_;    // the last settle.frames frames of the settle stage
+  std::int32_t settle_stage_ = -1;
 };
 
 // GSD trajectory of strobed particle snapshots (OVITO, python3-gsd).

@@ -30,17 +30,23 @@ void Log::write(const std::string& msg, bool to_terminal) {
 }
 
 std::string status_json(const std::string& state, const sim::RunPosition& p, double wall_s,
-                        const std::vector<std::string>& notes, const std::string& error) {
+                        const std::vector<std::string>& notes, const std::string& error, const std::string& settle) {
   nlohmann::json j{{"state", state}, {"stage", p.stage}, {"cycle", p.cycle},
                    {"wall_s", std::round(wall_s * 1000.0) / 1000.0}};
+  if (!settle.empty()) j["settle"] = settle;
   if (!notes.empty()) j["notes"] = notes;
   if (!error.empty()) j["error"] = error;
   return j.dump(2) + "\n";
 }
 
 void write_status(const RunDirectory& d, const std::string& state, const sim::RunPosition& p, double wall_s,
-                  const std::vector<std::string>& notes, const std::string& error) {
-  io::atomic_write_file(d.status(), status_json(state, p, wall_s, notes, error));
+                  const std::vector<std::string>& notes, const std::string& error, const std::string& settle) {
+  io::atomic_write_file(d.status(), status_json(state, p, wall_s, notes, error, settle));
+}
+
+std::string Session::settle_state(const std::string& state) const {
+  if (config.settle.frames <= 0 || state != "finished" || strobe == nullptr) return {};
+  return strobe->settled() ? "settled" : "unsettled";
 }
 
 double previous_wall_seconds(const RunDirectory& d) {
@@ -123,7 +129,8 @@ Session::Session(const std::string& d, RunConfig c, std::string toml, bool fresh
   results = std::make_unique<ResultsFile>(dir.results(), fresh);
   notes = results->notes();
   auto series = std::make_unique<SeriesRecorder>(*results, static_cast<std::int32_t>(out.field_phases), fresh);
-  auto strobe = std::make_unique<StrobeRecorder>(*results, out, config.system.Lx, config.system.Ly, fresh);
+  auto strobe = std::make_unique<StrobeRecorder>(*results, out, config.system.Lx, config.system.Ly, fresh,
+                                                 config.settle, static_cast<std::int32_t>(config.stages.size()) - 1);
   auto gsd = std::make_unique<TrajectoryWriter>(dir.trajectory(), out.gsd_every, out.strobe_phase, fresh);
   auto hydro = std::make_unique<HydroRecorder>(*results, out.dz, static_cast<std::int32_t>(out.field_phases));
   std::int64_t total = 0;
@@ -143,6 +150,7 @@ Session::Session(const std::string& d, RunConfig c, std::string toml, bool fresh
     ck->keep_state_of(o);
   checkpointer = ck.get();
   trajectory = gsd.get();
+  this->strobe = strobe.get();
   observers.push_back(std::move(series));
   observers.push_back(std::move(strobe));
   observers.push_back(std::move(gsd));

@@ -48,11 +48,15 @@ class Log {
 
 // status.json's text; wall_s: seconds of wall-clock time the run has computed, summed over its
 // sessions; notes: what the session found wrong and reported (a damaged results copy, lost
-// trajectory frames); error: why it failed.
+// trajectory frames); error: why it failed; settle: for a finished run with the settle rule on
+// ([settle], analysis/settle.hpp), "settled" (the rule was met, at `cycle` when that is before
+// the last stage's end) or "unsettled" (the cap was reached without it); "" = not written.
 std::string status_json(const std::string& state, const sim::RunPosition& p, double wall_s,
-                        const std::vector<std::string>& notes = {}, const std::string& error = {});
+                        const std::vector<std::string>& notes = {}, const std::string& error = {},
+                        const std::string& settle = {});
 void write_status(const RunDirectory& d, const std::string& state, const sim::RunPosition& p, double wall_s,
-                  const std::vector<std::string>& notes = {}, const std::string& error = {});
+                  const std::vector<std::string>& notes = {}, const std::string& error = {},
+                  const std::string& settle = {});
 
 // The state recorded in the run's status.json ("" when there is none or it cannot be read).
 std::string previous_state(const RunDirectory& d);
@@ -80,6 +84,7 @@ struct Session {
   std::vector<std::unique_ptr<sim::Observer>> observers;
   Checkpointer* checkpointer = nullptr;
   TrajectoryWriter* trajectory = nullptr;
+  StrobeRecorder* strobe = nullptr;
   std::vector<std::string> notes;  // what was found wrong, for log and status.json
   double wall_before = 0.0;  // seconds computed by earlier sessions
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
@@ -92,13 +97,16 @@ struct Session {
   std::function<void(const sim::RunPosition&, double wall_s)> on_running;
   void status(const std::string& state, const sim::RunPosition& p, const std::string& error = {}) const {
     const double wall = wall_seconds();
-    write_status(dir, state, p, wall, notes, error);
+    write_status(dir, state, p, wall, notes, error, settle_state(state));
     if (state == "running" && on_running) on_running(p, wall);
   }
 
   Session(const std::string& d, RunConfig c, std::string toml, bool fresh, bool quiet, double wall_before_s = 0.0);
 
   void restore(const io::Checkpoint& ck);
+
+  // status.json's settle field for a run in `state` (see status_json).
+  std::string settle_state(const std::string& state) const;
 
   // The configuration changed during the run (the Python module's mid-run changes split a
   // stage): config.toml and config.json are rewritten just before the next checkpoint, which

@@ -51,6 +51,10 @@ class Observer {
   virtual void on_stage_start(const Engine&, const Context&) {}
   // At the end of the run (or of this session of it).
   virtual void on_finish(const Engine&, const Context&) {}
+  // Asked at every cycle boundary within the run's last stage (also before the first cycle a
+  // session runs there, so a resumed run that had ended stays ended): true ends the run at this
+  // boundary, before the stage's cycles are done (the settle rule, output::StrobeRecorder).
+  virtual bool ends_run(const Context&) const { return false; }
   // Observers that accumulate across cycles save and restore their state in checkpoints.
   virtual std::string name() const { return {}; }
   virtual std::string save_state() const { return {}; }

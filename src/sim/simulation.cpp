@@ -44,9 +44,14 @@ Simulation::Outcome Simulation::run(const std::function<bool()>& stop) {
   const auto n_stages = static_cast<std::int32_t>(config_.stages.size());
   to_next_stage_if_done();
   while (pos_.stage < n_stages) {
+    if (!cycle_ && an_observer_ends_run()) {
+      ended_early_ = true;
+      break;
+    }
     if (!cycle_) begin_cycle();
     end_cycle();
-    const bool last = pos_.stage_cycle == config_.stages[pos_.stage].cycles && pos_.stage + 1 == n_stages;
+    const bool last =
+        (pos_.stage_cycle == config_.stages[pos_.stage].cycles && pos_.stage + 1 == n_stages) || an_observer_ends_run();
     if (!last && stop()) {
       to_next_stage_if_done();  // stopped exactly at a stage boundary: the next stage is where it stands
       for (auto* o : observers_) o->on_finish(engine_, context());
@@ -56,6 +61,12 @@ Simulation::Outcome Simulation::run(const std::function<bool()>& stop) {
   }
   for (auto* o : observers_) o->on_finish(engine_, context());
   return Outcome::Finished;
+}
+
+bool Simulation::an_observer_ends_run() const {
+  if (pos_.stage + 1 != static_cast<std::int32_t>(config_.stages.size())) return false;
+  const Context ctx = context();
+  return std::any_of(observers_.begin(), observers_.end(), [&](const Observer* o) { return o->ends_run(ctx); });
 }
 
 void Simulation::begin_cycle() {

@@ -27,6 +27,8 @@ class Simulation {
   enum class Outcome { Finished, Stopped };
   // Runs to the end, or until stop() returns true at a cycle boundary (a cycle in progress,
   // see advance_to_phase, is completed first). The observers' on_finish is called either way.
+  // The end is the last stage's last cycle, or an earlier boundary of the last stage where an
+  // observer's ends_run() says so (the settle rule): then ended_early() is true.
   Outcome run(const std::function<bool()>& stop = [] { return false; });
 
   // Advances within the cycle in progress (the next cycle is begun when none is: at a stage's
@@ -41,7 +43,8 @@ class Simulation {
 
   const RunPosition& position() const { return pos_; }
   std::int64_t total_cycles() const;
-  bool finished() const { return pos_.cycle >= total_cycles(); }
+  bool finished() const { return ended_early_ || pos_.cycle >= total_cycles(); }
+  bool ended_early() const { return ended_early_; }
 
   // The engine parameters of a stage: materials and drive (A, f).
   static void apply_stage(const RunConfig& config, const Stage& stage, Engine& engine);
@@ -57,6 +60,7 @@ class Simulation {
   void fire_samples_up_to(double phase);
   void end_cycle();
   void to_next_stage_if_done();  // a completed stage: on to the next (position only)
+  bool an_observer_ends_run() const;  // in the last stage, between cycles
   Context context() const;
 
   const RunConfig& config_;
@@ -64,6 +68,7 @@ class Simulation {
   RunPosition pos_;
   std::vector<Observer*> observers_;
   std::optional<CycleInProgress> cycle_;
+  bool ended_early_ = false;
 };
 
 // A change of parameters during a run, by the rules of stages: it takes effect at a cycle

@@ -14,6 +14,7 @@
 
 #include "analysis/pattern.hpp"
 #include "analysis/response.hpp"
+#include "analysis/settle.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
 #include "output/run_directory.hpp"
@@ -107,6 +108,10 @@ const std::vector<Column>& columns() {
       {"rot_trans_ratio", "1", [](const S& s) -> Cell { return s.rot_trans_ratio; }},
       {"cycles_done", "1", [](const S& s) -> Cell { return s.cycles_done; }},
       {"cycles", "1", [](const S& s) -> Cell { return s.cycles; }},
+      {"settle", "", [](const S& s) -> Cell { return s.settle; }},
+      {"settle_frames", "1", [](const S& s) -> Cell { return s.settle_frames; }},
+      {"settle_wavelength_tol", "1", [](const S& s) -> Cell { return s.settle_wavelength_tol; }},
+      {"settled_cycle", "1", [](const S& s) -> Cell { return s.settled_cycle; }},
       {"wall_s", "s", [](const S& s) -> Cell { return s.wall_s; }},
   };
   return cols;
@@ -142,18 +147,36 @@ void measure_results(const std::string& results_path, const RunConfig& config, P
   s.collisions_per_grain = mean_of(read_or_empty(f, "timeseries/collisions_per_grain"), rows);
   s.rot_trans_ratio = mean_of(read_or_empty(f, "timeseries/rot_trans_ratio"), rows);
 
-  // The last frames of the measured stage.
+  // The frames of the measured stage; the settle rule on those of the last stage.
   std::vector<std::size_t> sel;
   for (std::size_t i = 0; i < st_stage.size(); ++i)
     if (static_cast<std::int64_t>(st_stage[i]) == k) sel.push_back(i);
-  if (sel.size() > kSummaryFrames) sel.erase(sel.begin(), sel.end() - static_cast<std::ptrdiff_t>(kSummaryFrames));
+  const std::vector<double> pattern = read_or_empty(f, "strobe/pattern");
+  s.settle_frames = config.settle.frames;
+  s.settle_wavelength_tol = config.settle.frames > 0 ? config.settle.wavelength_tol : kNaN;
+  if (config.settle.frames > 0) {
+    if (k + 1 == static_cast<std::int64_t>(config.stages.size())) {
+      const std::vector<double> wavelength = read_or_empty(f, "strobe/pattern_wavelength");
+      const std::vector<double> cycle = read_or_empty(f, "strobe/cycle");
+      std::vector<analysis::SettleFrame> frames;
+      for (const std::size_t i : sel)
+        frames.push_back({static_cast<analysis::PatternType>(static_cast<int>(pattern.at(i))), wavelength.at(i)});
+      const std::ptrdiff_t at = analysis::settled_at(frames, config.settle);
+      if (at >= 0) {
+        s.settle = "settled";
+        s.settled_cycle = static_cast<std::int64_t>(cycle.at(sel[static_cast<std::size_t>(at)]));
+      }
+    }
+    if (s.settle.empty()) s.settle = s.state == "finished" ? "unsettled" : "not yet";
+  }
+  const std::size_t n_frames = config.settle.frames > 0 ? static_cast<std::size_t>(config.settle.frames) : kSummaryFrames;
+  if (sel.size() > n_frames) sel.erase(sel.begin(), sel.end() - static_cast<std::ptrdiff_t>(n_frames));
   s.frames = static_cast<std::int64_t>(sel.size());
   if (sel.empty()) {
     s.note = "no strobed frames yet";
     return;
   }
 
-  const std::vector<double> pattern = f.read_double("strobe/pattern");
   std::map<int, std::pair<int, std::size_t>> votes;  // code -> (count, last position)
   for (std::size_t q = 0; q < sel.size(); ++q) {
     auto& v = votes[static_cast<int>(pattern.at(sel[q]))];
@@ -216,6 +239,8 @@ PointSummary summarize_point(const Sweep& sweep, const SweepDirectory& dir, std:
   set_drive(p.config, p.config.stages.size() - 1, s);
   s.pattern_fraction = s.frame_correlation = s.pattern_wavelength = s.wavelength = s.amplitude = s.amplitude_std =
       s.psi2 = s.psi4 = s.psi6 = s.contrast = s.collisions_per_grain = s.rot_trans_ratio = kNaN;
+  s.settle_frames = p.config.settle.frames;
+  s.settle_wavelength_tol = p.config.settle.frames > 0 ? p.config.settle.wavelength_tol : kNaN;
   s.wall_s = point_wall_seconds(run_dir);
   if (s.state == "absent") {
     s.note = "not run";

@@ -5,7 +5,13 @@
 //
 // Measured on the strobed frames of the point's last stage (the measurement stage; of a run
 // that has not reached it, the latest stage with frames): the last min(10, n) frames, the
-// paper's Fig. 1 rule.
+// paper's Fig. 1 rule; with the settle rule on ([settle], analysis/settle.hpp) the last
+// min(settle.frames, n): the window over which the pattern settled.
+//   settle               "" (rule off), "settled" (the rule holds at some frame of the last
+//                        stage: analysis::settled_at on its frames), "unsettled" (the run
+//                        finished, i.e. reached the cap, without it), "not yet" (still running)
+//   settled_cycle        the run cycle of the frame at which the rule was first met (-1: none)
+//   settle_frames, settle_wavelength_tol   the rule (0 and NaN when off)
 //   pattern              the majority /strobe/pattern label of those frames (more than half of
 //                        them), else "mixed"; pattern_fraction = the share of the most frequent
 //                        label (a tie goes to the label seen last)
@@ -49,6 +55,10 @@ struct PointSummary {
   double collisions_per_grain = 0, rot_trans_ratio = 0;
   std::int64_t cycles_done = 0, cycles = 0;
   double wall_s = 0;
+  std::string settle;                // "", "settled", "unsettled", "not yet"
+  std::int64_t settle_frames = 0;
+  double settle_wavelength_tol = 0;
+  std::int64_t settled_cycle = -1;
   std::string note;  // why measurements are missing ("" when none are)
 };
 

@@ -82,6 +82,16 @@ double point_wall_seconds(const std::string& point_dir) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+std::string point_settle(const std::string& point_dir) {
+  const nlohmann::json status = read_status(point_dir);
+  if (!status.is_object() || !status.contains("settle") || !status["settle"].is_string()) return {};
+  std::string out = status["settle"].get<std::string>();
+  if (out == "settled" && status.contains("cycle") && status["cycle"].is_number_integer())
+    out += fmt::format(" after {} cycles", status["cycle"].get<std::int64_t>());
+  if (out == "unsettled") out += " at the cap";
+  return out;
+}
+
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string q = "\"";

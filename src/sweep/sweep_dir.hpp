@@ -45,6 +45,10 @@ PointState point_state(const std::string& point_dir);
 // status.json's wall_s: seconds the run has computed over all its sessions; NaN when unknown.
 double point_wall_seconds(const std::string& point_dir);
 
+// status.json's settle field of a finished run with the settle rule on, for the sweep's lines:
+// "settled after N cycles", "unsettled at the cap"; "" when there is none.
+std::string point_settle(const std::string& point_dir);
+
 // points.csv: "index,point,<axis key>,..." then one row per point with the axis values.
 std::string points_csv(const Sweep& sweep);
 

@@ -26,6 +26,8 @@ using osc::RunConfig;
 using osc::Stage;
 using osc::io::ConfigError;
 using osc::io::parse_run_file;
+using osc::io::to_json;
+using osc::io::to_toml;
 
 // ---- helpers -----------------------------------------------------------------------------------
 
@@ -328,6 +330,36 @@ field_phases = 40
   EXPECT_EQ(o.grid, 0.5);
   EXPECT_EQ(o.dz, 0.25);
   EXPECT_EQ(o.field_phases, 40);
+}
+
+// The settle rule (core/config.hpp SettleSpec, analysis/settle.hpp): off by default, read from
+// [settle], checked against the frames the last stage holds, written back only when on (runs
+// without it keep their config.toml and checkpoints as they were).
+TEST(run_file, SettleKeys) {
+  const std::string two_stages = "[output]\nstrobe_every = 2\n[[stage]]\ncycles = 10\n[[stage]]\nname = \"measure\"\ncycles = 30\n";
+  const RunConfig off = parse(two_stages);
+  EXPECT_EQ(off.settle.frames, 0);
+  EXPECT_EQ(off.settle.wavelength_tol, 0.1);
+  EXPECT_EQ(to_toml(off).find("[settle]"), std::string::npos);
+  EXPECT_EQ(to_json(off).find("settle"), std::string::npos);
+
+  const RunConfig on = parse(two_stages + "[settle]\nframes = 15\nwavelength_tol = 0.05\n");
+  EXPECT_EQ(on.settle.frames, 15);  // 30 cycles, strobed every 2 (cycles 10, 12, ..., 38): 15 frames
+  EXPECT_EQ(on.settle.wavelength_tol, 0.05);
+  const RunConfig back = parse(to_toml(on));
+  EXPECT_EQ(back.settle.frames, 15);
+  EXPECT_EQ(back.settle.wavelength_tol, 0.05);
+  EXPECT_NE(to_json(on).find("\"settle\""), std::string::npos);
+  EXPECT_EQ(parse(two_stages, {"settle.frames=3"}).settle.frames, 3);
+
+  error_of(two_stages + "[settle]\nframes = 16\n",
+           {"settle.frames = 16", "last stage 'measure'", "30 cycles hold 15 frames", "allowed at most 15"});
+  EXPECT_EQ(error_key(two_stages + "[settle]\nframes = 16\n"), "settle.frames");
+  error_of(two_stages + "[settle]\nframes = -1\n", {"settle.frames", "allowed"});
+  error_of(two_stages + "[settle]\nwavelength_tol = 0\n", {"settle.wavelength_tol = 0", "allowed (0, 1]"});
+  error_of(two_stages + "[settle]\nwavelength_tol = 1.5\n", {"settle.wavelength_tol", "allowed (0, 1]"});
+  error_of(two_stages + "[settle]\nframe = 3\n", {"unknown key 'settle.frame'", "frames, wavelength_tol"});
+  error_of(two_stages + "[settle]\nframes = 2.5\n", {"settle.frames must be an integer"});
 }
 
 // ---- refusals ----------------------------------------------------------------------------------

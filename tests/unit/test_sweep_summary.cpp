@@ -121,6 +121,49 @@ TEST_F(SweepSummary, MeasuresTheLastFramesOfTheLastStage) {
   EXPECT_DOUBLE_EQ(s.grains_mu, 0.5);
 }
 
+// The settle rule's columns (analysis/settle.hpp): recomputed from the frames of the last stage.
+TEST_F(SweepSummary, SettleColumnsFollowTheRuleOnTheLastStage) {
+  // stage 1 frames k = 0..11 at cycles 6 + 2k: flat, flat, then squares from k = 2 on, except a
+  // hexagons frame at k = 5; with 4 frames the rule first holds at k = 9 (6, 7, 8, 9): cycle 24
+  const std::vector<int> p = {0, 0, 2, 2, 2, 3, 2, 2, 2, 2, 2, 2};
+  write_results(file("results.h5"), frames(p, false), stages_of_cycles());
+  osc::RunConfig config = sweep.points[0].config;
+  EXPECT_EQ(PointSummary{}.settle, "");
+  config.settle.frames = 4;
+  PointSummary s;
+  s.state = "finished";
+  osc::sweep::measure_results(file("results.h5"), config, s);
+  EXPECT_EQ(s.settle, "settled");
+  EXPECT_EQ(s.settled_cycle, 24);
+  EXPECT_EQ(s.settle_frames, 4);
+  EXPECT_DOUBLE_EQ(s.settle_wavelength_tol, 0.1);
+  EXPECT_EQ(s.frames, 4);  // the summary measures the settle window
+  EXPECT_EQ(s.pattern, "squares");
+
+  config.settle.frames = 8;  // never 8 squares in a row: finished at the cap, unsettled
+  PointSummary u;
+  u.state = "finished";
+  osc::sweep::measure_results(file("results.h5"), config, u);
+  EXPECT_EQ(u.settle, "unsettled");
+  EXPECT_EQ(u.settled_cycle, -1);
+  PointSummary r;
+  r.state = "running";
+  osc::sweep::measure_results(file("results.h5"), config, r);
+  EXPECT_EQ(r.settle, "not yet");
+
+  PointSummary off;  // rule off: no verdict, the last 10 frames
+  osc::sweep::measure_results(file("results.h5"), sweep.points[0].config, off);
+  EXPECT_EQ(off.settle, "");
+  EXPECT_EQ(off.settle_frames, 0);
+  EXPECT_TRUE(std::isnan(off.settle_wavelength_tol));
+  EXPECT_EQ(off.frames, 10);
+
+  const std::string csv = osc::sweep::summary_csv(sweep, {s});
+  EXPECT_NE(csv.find(",cycles,settle,settle_frames,settle_wavelength_tol,settled_cycle,wall_s\n"), std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find(",settled,4,0.1,24,"), std::string::npos) << csv;
+}
+
 TEST_F(SweepSummary, AnInvertedPatternAfterTwoCyclesIsF4) {
   write_results(file("results.h5"), frames(std::vector<int>(12, 2), true), stages_of_cycles());
   PointSummary s;
@@ -193,7 +236,7 @@ TEST_F(SweepSummary, PointsFromTheirDirectoriesAndTheTables) {
   EXPECT_EQ(header.find("index,point,drive.Gamma,drive.fstar,state,Gamma,fstar,"), 0u) << header;
   EXPECT_NE(header.find(",pattern,pattern_fraction,response,frame_correlation,pattern_wavelength,wavelength,"
                         "amplitude,amplitude_std,psi2,psi4,psi6,contrast,collisions_per_grain,rot_trans_ratio,"
-                        "cycles_done,cycles,wall_s"),
+                        "cycles_done,cycles,settle,settle_frames,settle_wavelength_tol,settled_cycle,wall_s"),
             std::string::npos)
       << header;
   EXPECT_NE(csv.find("\n0,0000,2,0.4,finished,2,0.4,"), std::string::npos) << csv;
