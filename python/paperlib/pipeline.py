@@ -126,7 +126,7 @@ class Pipeline:
         41 s per cycle over the first 29, 81 over the rest), and a run that overruns the session
         is lost where one deferred still fills a core (--fill)."""
         dg = self.digest(r.name) or {}
-        full = ESTIMATED_WALL_S.get(r.name, 0.0) if self.mode == "full" else 0.0
+        full = self.estimated_wall_s(r)
         if dg.get("state") == "finished" and finite(dg.get("wall_s")) and \
                 dg.get("definition") == r.definition():
             full = float(dg["wall_s"])
@@ -139,6 +139,11 @@ class Pipeline:
                 left = max(float(st["wall_s"]) / done * (total - done), left)
             return left
         return full
+
+    def estimated_wall_s(self, r: Run) -> float:
+        """The table's estimate for r before any run of it: ESTIMATED_WALL_S in full mode (0,
+        unknown, in quick mode). A pipeline of other runs (python/mapslib) gives its own."""
+        return ESTIMATED_WALL_S.get(r.name, 0.0) if self.mode == "full" else 0.0
 
     def fits(self, r: Run) -> Tuple[bool, str]:
         """Whether r, started now, ends within the budget (with a 15% margin for a noisy host)."""
@@ -156,7 +161,7 @@ class Pipeline:
         from, also stores its final state. Returns the digest (None if it could not be made)."""
         d = self.dir(r)
         try:
-            doc, arrays = make_digest(r, d, self.mode)
+            doc, arrays = self.make_digest(r, d)
             if doc["wall_s"] is None:  # no wall time in status.json: the pipeline's timings
                 tim = self.timings.get(r.name, {}).get("sessions", [])
                 doc["wall_s"] = sum(s["wall_s"] for s in tim) if tim else None
@@ -176,6 +181,10 @@ class Pipeline:
             log(f"note   {r.name}: cannot write its digest ({exc})")
             return None
         return doc
+
+    def make_digest(self, r: Run, d: str) -> Tuple[dict, Dict[str, "object"]]:
+        """r's run directory d -> digest.json's content and digest.h5's arrays (digest.py)."""
+        return make_digest(r, d, self.mode)
 
     def keep_final_state(self, r: Run) -> dict:
         """The record of r's final state in results/ (digest.json "final_state"), compressed from
@@ -264,7 +273,7 @@ class Pipeline:
             if now - self.digest_at.get(name, now) < DIGEST_REFRESH_S:
                 continue
             self.digest_at[name] = now
-            status = os.path.join(self.out, name, "status.json")
+            status = os.path.join(self.dir(self.by_name[name]), "status.json")
             dj = os.path.join(self.results, name, DIGEST_JSON)
             if os.path.exists(status) and (not os.path.exists(dj)
                                            or os.path.getmtime(dj) < os.path.getmtime(status)):
@@ -317,7 +326,9 @@ class Pipeline:
                 except ProcessLookupError:
                     pass
 
-    def launch(self, r: Run, action: str, initial_state: Optional[str] = None) -> None:
+    def command(self, r: Run, action: str, initial_state: Optional[str]) -> Tuple[List[str], str]:
+        """The oscillon command line that runs r (action: run, run-force, resume), and its kind
+        ("run" or "resume") for timings.json and the log."""
         d = self.dir(r)
         if action == "resume":
             cmd, kind = [self.binary, "resume", d, "-q"], "resume"
@@ -328,6 +339,11 @@ class Pipeline:
             for s in r.all_sets(initial_state):
                 cmd += ["--set", s]
             kind = "run"
+        return cmd, kind
+
+    def launch(self, r: Run, action: str, initial_state: Optional[str] = None) -> None:
+        d = self.dir(r)
+        cmd, kind = self.command(r, action, initial_state)
         os.makedirs(os.path.join(self.out, "logs"), exist_ok=True)
         fh = open(os.path.join(self.out, "logs", r.name + ".log"), "a")
         fh.write(f"\n### {datetime.datetime.now().isoformat(timespec='seconds')}  "
@@ -345,7 +361,7 @@ class Pipeline:
 
     def progress(self, name: str) -> str:
         """A running run's last checkpoint (cycle of all) and when it should end (estimate)."""
-        st = read_json(os.path.join(self.out, name, "status.json"))
+        st = read_json(os.path.join(self.dir(self.by_name[name]), "status.json"))
         total = (self.digest(name) or {}).get("cycles")
         left = self.estimate(self.by_name[name])
         end = (datetime.datetime.now() + datetime.timedelta(seconds=left)).strftime("%H:%M")
@@ -405,7 +421,7 @@ class Pipeline:
         rec["sessions"].append({"kind": kind, "wall_s": round(wall, 3), "rc": rc,
                                 "ended": datetime.datetime.now().isoformat(timespec="seconds")})
         write_json_atomic(self.timings_path, self.timings)
-        state = run_state(os.path.join(self.out, name))
+        state = run_state(self.dir(self.by_name[name]))
         if rc == 0 and state == "finished":
             self.outcome[name] = "finished"
             self.messages.pop(name, None)  # a filler that finished after all
