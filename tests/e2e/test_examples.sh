@@ -36,6 +36,7 @@ if "axes" in doc:
     text = re.sub(r"(?m)^(Lx|Ly) = .*$", r"\1 = 8", text)
     text = re.sub(r"(?m)^depth = .*$", "depth = 0", text)
     text = re.sub(r"(?m)^cycles = .*$", "cycles = 1", text)
+    text = re.sub(r"(?m)^frames = .*$", "frames = 0", text)  # [settle]: no frames fit 1 cycle
     open(reduced, "w").write(text)
     print("sweep", n)
 else:
