@@ -47,3 +47,16 @@ paper: build
 
 paper-quick: build
 	$(PY) python/paper.py quick --binary $(BUILD)/oscillon -j $(JOBS)
+
+# The Gamma - f* phase diagrams with and without friction (docs/phase-diagrams.md): `maps` runs
+# examples/phase-diagram.toml and -frictionless.toml point by point (tens of core-hours per map
+# on 2 cores; resumable across sessions and machines from the committed maps/results/;
+# MAPS_ARGS="--budget MINUTES --fill" for a session of limited length), `maps-quick` the same
+# pipeline on two tiny maps (seconds).
+.PHONY: maps maps-quick
+MAPS_ARGS ?=
+maps: build
+	$(PY) python/maps.py full --binary $(BUILD)/oscillon -j $(JOBS) $(MAPS_ARGS)
+
+maps-quick: build
+	$(PY) python/maps.py quick --binary $(BUILD)/oscillon -j $(JOBS) $(MAPS_ARGS)

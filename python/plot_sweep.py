@@ -8,6 +8,7 @@ Reads SWEEP_DIR/summary.csv (one row per point, docs/outputs.md "Sweep directori
                      squares, hexagons, disordered, cellular; mixed: no majority), filled for an f/2
                      response and open for f/4
                      (the `response` column), as in the phase diagrams of vibrated-layer papers;
+                     a dashed red ring: unsettled (`settle`: the settle rule's cap was reached);
                      one panel per combination of the other axes (e.g. grains.mu = 0 and 0.5)
   wavelength.png     dominant wavelength lambda / H (`pattern_wavelength` / `H`) against f* for
                      the patterned points (stripes, squares, hexagons), coloured by Gamma, with
@@ -48,6 +49,7 @@ STYLE = OrderedDict([
     ("mixed", ("*", "#9467bd", 60)),  # no label has a majority of the point's last frames
 ])
 PATTERNED = ("stripes", "squares", "hexagons")
+UNSETTLED = "#e31a1c"  # the ring of a point that reached the settle rule's cap unsettled
 DRIVE_KEYS = ("Gamma", "fstar", "A", "f")  # axes that place a point in the (f*, Gamma) plane
 
 
@@ -117,14 +119,22 @@ def phase_diagram(axes: Sequence[str], rows: Sequence[Dict[str, str]], out: str,
             ax.scatter([x], [y], marker=marker, s=size, zorder=3, linewidths=1.4 if hollow else 0.6,
                        facecolors="none" if hollow else colour, edgecolors=colour if hollow else "k")
             seen.setdefault((pattern, response if pattern != "flat" else ""), None)
+            if r.get("settle") == "unsettled":  # the settle rule's cap reached (src/analysis/settle.hpp)
+                ax.scatter([x], [y], marker="o", s=size * 3.2, facecolors="none", edgecolors=UNSETTLED,
+                           linewidths=1.0, linestyle="--", zorder=4)
+                seen.setdefault(("unsettled", ""), None)
         ax.set_xlabel(r"$f^* = f\,\sqrt{H/g}$")
         ax.set_ylabel(r"$\Gamma = A\,(2\pi f)^2/g$")
         if others:
             ax.set_title(panel_title(others, key), fontsize=10)
         ax.grid(True, color="0.92", zorder=0)
     handles = []
-    order = list(STYLE) + ["not finished"]
+    order = list(STYLE) + ["unsettled", "not finished"]
     for (pattern, response) in sorted(seen, key=lambda pr: (order.index(pr[0]), pr[1])):
+        if pattern == "unsettled":
+            handles.append(Line2D([], [], ls="", marker="o", markersize=10, markerfacecolor="none",
+                                  markeredgecolor=UNSETTLED, label="unsettled (at the cap)"))
+            continue
         if pattern == "not finished":
             handles.append(Line2D([], [], ls="", marker=".", color="#cccccc", label="not finished / no data"))
             continue

@@ -1,0 +1,413 @@
+"""The maps' pictures and tables, from the digests alone (maps/results/<map>-NNNN/digest.json
+and digest.h5): never from a run directory, so that a checkout holding only the digests redraws
+them (`python/maps.py full --no-run`).
+
+    phase-diagrams.png       both maps as symbols (pattern, filled f/2, open f/4), unsettled
+                             points ringed, points not finished as dots, and the boundaries
+                             between regions (pattern and response) drawn between neighbours
+    thumbnails-<map>.png     each point's final column density at its (f*, Gamma), framed in
+                             its pattern's colour (dashed: unsettled), one colour bar
+    wavelength.png           lambda / H against f*, both materials, with the dispersion relation
+                             of Umbanhowar & Swinney, Physica A 288, 344 (2000):
+                             lambda / H = 1.0 + 1.1 f*^-(1.32 +- 0.03)
+    <map>.csv                one row per point (the digest's summary and settle fields)
+and the report (MAPS.md): per map the labels on the grid, the onset of patterns at each f*, the
+settle statistics, the cost so far."""
+from __future__ import annotations
+
+import csv
+import math
+import os
+from collections import OrderedDict
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
+
+from paperlib.results import read_digest, read_digest_arrays  # noqa: E402
+from plot_sweep import PATTERNED, STYLE  # noqa: E402  (one set of symbols for every phase diagram)
+
+from .maps import MAPS, Map, MapPoint, RATE_FAST, RATE_SLOW, map_cost  # noqa: E402
+
+DPI = 130
+# Umbanhowar & Swinney, Physica A 288, 344 (2000): the wavelength of the patterns of vibrated
+# layers (lead and bronze spheres, several depths) collapses onto lambda / H = 1.0 + 1.1 f*^-(1.32
+# +- 0.03) (as cited in docs/phase-diagrams.md, with where the numbers were read).
+DISPERSION = (1.0, 1.1, 1.32, 0.03)
+FSTAR_LABEL, GAMMA_LABEL = r"$f^* = f\,\sqrt{H/g}$", r"$\Gamma = A\,(2\pi f)^2/g$"
+from plot_sweep import UNSETTLED  # noqa: E402
+
+
+def dispersion(fstar: np.ndarray, exponent: Optional[float] = None) -> np.ndarray:
+    a, b, e, _ = DISPERSION
+    return a + b * np.asarray(fstar, float) ** (-(exponent if exponent is not None else e))
+
+
+class Point:
+    """One point as its digest says: where it is, its region, its settle verdict."""
+
+    def __init__(self, p: MapPoint, doc: Optional[dict], arrays: Dict[str, np.ndarray]):
+        self.p, self.doc = p, doc or {}
+        s = self.doc.get("summary") or {}
+        self.state = self.doc.get("state", "not run")
+        self.finished = self.state == "finished"
+        self.pattern = s.get("pattern") or ""
+        self.response = s.get("response") or ""
+        self.settle = s.get("settle") or self.doc.get("settle", "")
+        self.wavelength = s.get("pattern_wavelength")
+        self.H = s.get("H") or self.doc.get("H")
+        self.wall_s = self.doc.get("wall_s") or 0.0
+        self.collisions = self.doc.get("collisions") or 0.0
+        self.cycles_done = self.doc.get("cycles_done", 0)
+        self.settled_cycle = s.get("settled_cycle")
+        self.column_density = arrays.get("column_density")
+
+    @property
+    def region(self) -> Optional[Tuple[str, str]]:
+        """(pattern, response) of a finished point with a label; None otherwise."""
+        if not self.finished or self.pattern not in STYLE:
+            return None
+        return self.pattern, "" if self.pattern == "flat" else self.response
+
+    @property
+    def unsettled(self) -> bool:
+        return self.finished and self.settle == "unsettled"
+
+
+def load(mode: str, results: str) -> "OrderedDict[str, List[Point]]":
+    from .maps import map_points
+    out: "OrderedDict[str, List[Point]]" = OrderedDict()
+    for m in MAPS[mode]:
+        out[m.name] = [Point(p, read_digest(results, p.name), read_digest_arrays(results, p.name))
+                       for p in map_points(m)]
+    return out
+
+
+def grid_of(points: Sequence[Point]) -> Tuple[List[float], List[float]]:
+    return sorted({q.p.fstar for q in points}), sorted({q.p.Gamma for q in points})
+
+
+def spacing(values: Sequence[float], default: float) -> float:
+    return min(np.diff(values)) if len(values) > 1 else default
+
+
+def _draw_point(ax, q: Point) -> None:
+    x, y = q.p.fstar, q.p.Gamma
+    if q.region is None:
+        ax.scatter([x], [y], marker=".", color="#bbbbbb", s=20, zorder=2)
+        return
+    marker, colour, size = STYLE[q.pattern]
+    hollow = q.response == "f/4" and q.pattern != "flat"
+    ax.scatter([x], [y], marker=marker, s=size, zorder=3, linewidths=1.4 if hollow else 0.6,
+               facecolors="none" if hollow else colour, edgecolors=colour if hollow else "k")
+    if q.unsettled:
+        ax.scatter([x], [y], marker="o", s=size * 3.2, facecolors="none", edgecolors=UNSETTLED,
+                   linewidths=1.0, linestyle="--", zorder=4)
+
+
+def boundaries(points: Sequence[Point]) -> List[Tuple[Tuple[float, float], Tuple[float, float], bool]]:
+    """Segments between grid neighbours of different regions (both finished): ((x0, y0), (x1,
+    y1), onset) with onset = one side flat (the edge of the flat layer)."""
+    fs, gs = grid_of(points)
+    df, dg = spacing(fs, 0.1), spacing(gs, 0.5)
+    at = {(q.p.fstar, q.p.Gamma): q for q in points}
+    segs = []
+    for (f, g), q in at.items():
+        for nf, ng, vertical in ((f + df, g, True), (f, g + dg, False)):
+            key = min(at, key=lambda k: abs(k[0] - nf) + abs(k[1] - ng)) if at else None
+            if key is None or abs(key[0] - nf) > 1e-6 or abs(key[1] - ng) > 1e-6:
+                continue
+            r = at[key]
+            if q.region is None or r.region is None or q.region == r.region:
+                continue
+            onset = (q.region[0] == "flat") != (r.region[0] == "flat")
+            if vertical:
+                xm = 0.5 * (f + nf)
+                segs.append(((xm, g - dg / 2), (xm, g + dg / 2), onset))
+            else:
+                ym = 0.5 * (g + ng)
+                segs.append(((f - df / 2, ym), (f + df / 2, ym), onset))
+    return segs
+
+
+def _legend(fig, seen, extra: Sequence[Line2D] = ()) -> None:
+    order = list(STYLE)
+    handles = []
+    for pattern, response in sorted(seen, key=lambda pr: (order.index(pr[0]), pr[1])):
+        marker, colour, size = STYLE[pattern]
+        hollow = response == "f/4"
+        handles.append(Line2D([], [], ls="", marker=marker, markersize=math.sqrt(size),
+                              markerfacecolor="none" if hollow else colour,
+                              markeredgecolor=colour if hollow else "k",
+                              label=pattern + (f" ({response})" if response else "")))
+    handles += list(extra)
+    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 5), frameon=False,
+               bbox_to_anchor=(0.5, -0.02), fontsize=9)
+
+
+def phase_diagrams(maps: "OrderedDict[str, List[Point]]", mode: str, out: str) -> str:
+    fig, axs = plt.subplots(1, len(maps), figsize=(6.0 * len(maps), 5.4), squeeze=False)
+    seen = OrderedDict()
+    materials = {m.name: m.material for m in MAPS[mode]}
+    for ax, (name, points) in zip(axs[0], maps.items()):
+        for q in points:
+            _draw_point(ax, q)
+            if q.region:
+                seen.setdefault(q.region, None)
+        for (x0, y0), (x1, y1), onset in boundaries(points):
+            ax.plot([x0, x1], [y0, y1], "-", color="k", lw=2.2 if onset else 1.0, zorder=5,
+                    solid_capstyle="butt")
+        fs, gs = grid_of(points)
+        df, dg = spacing(fs, 0.1), spacing(gs, 0.5)
+        ax.set_xlim(fs[0] - df * 0.7, fs[-1] + df * 0.7)
+        ax.set_ylim(gs[0] - dg * 0.7, gs[-1] + dg * 0.7)
+        done = sum(q.finished for q in points)
+        uns = sum(q.unsettled for q in points)
+        ax.set_title(f"{materials[name]}\n{done} of {len(points)} points finished, {uns} unsettled",
+                     fontsize=10)
+        ax.set_xlabel(FSTAR_LABEL)
+        ax.set_ylabel(GAMMA_LABEL)
+        ax.grid(True, color="0.93", zorder=0)
+    extra = [Line2D([], [], ls="", marker="o", markersize=11, markerfacecolor="none",
+                    markeredgecolor=UNSETTLED, label="unsettled at the cap"),
+             Line2D([], [], ls="", marker=".", color="#bbbbbb", label="not finished"),
+             Line2D([], [], color="k", lw=2.2, label="edge of the flat layer"),
+             Line2D([], [], color="k", lw=1.0, label="other boundary")]
+    _legend(fig, seen, extra)
+    pts = next(iter(maps.values()))
+    d0 = pts[0].doc if pts and pts[0].doc else {}
+    size = (f"{d0.get('N', '?')} grains, {d0.get('Lx', 0):g} x {d0.get('Ly', 0):g} sigma, "
+            f"H = {d0.get('H', 0):.2f} sigma" if d0 else "")
+    fig.suptitle(f"Phase diagrams of the vibrated layer, with and without friction ({mode})"
+                 + (f"\n{size}; periodic sides" if size else ""), fontsize=11)
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
+    path = os.path.join(out, "phase-diagrams.png")
+    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def thumbnails(name: str, points: Sequence[Point], material: str, out: str) -> str:
+    fs, gs = grid_of(points)
+    df, dg = spacing(fs, 0.1), spacing(gs, 0.5)
+    fig, ax = plt.subplots(figsize=(max(1.15 * len(fs) + 2.2, 6.5), max(0.95 * len(gs) + 1.6, 4.2)))
+    norm = matplotlib.colors.Normalize(0.0, 2.0)
+    image = None
+    for q in points:
+        x, y = q.p.fstar, q.p.Gamma
+        w, h = 0.9 * df, 0.9 * dg
+        ext = (x - w / 2, x + w / 2, y - h / 2, y + h / 2)
+        if q.column_density is None:
+            ax.add_patch(Rectangle((ext[0], ext[2]), w, h, facecolor="#f3f3f3", edgecolor="#cccccc", lw=0.6))
+            ax.text(x, y, "not run" if not q.doc else q.state, ha="center", va="center", fontsize=6, color="0.5")
+            continue
+        cd = np.asarray(q.column_density, float)
+        mean = cd.mean() if cd.size and cd.mean() > 0 else 1.0
+        image = ax.imshow(cd / mean, extent=ext, origin="lower", cmap="gray", norm=norm,
+                          interpolation="nearest", aspect="auto", zorder=2)
+        colour = STYLE[q.pattern][1] if q.region else "#bbbbbb"
+        ax.add_patch(Rectangle((ext[0], ext[2]), w, h, fill=False, edgecolor=colour, zorder=3, lw=2.0))
+        if q.unsettled or not q.finished:  # a dashed ring inside the frame
+            ax.add_patch(Rectangle((ext[0] + 0.04 * w, ext[2] + 0.04 * h), 0.92 * w, 0.92 * h, fill=False,
+                                   edgecolor=UNSETTLED if q.unsettled else "#888888", zorder=3, lw=1.4, ls="--"))
+        tag = (q.pattern[:4] if q.pattern else q.state) + (" f/4" if q.response == "f/4" and q.pattern != "flat" else "")
+        ax.text(ext[0] + 0.03 * w, ext[3] - 0.04 * h, tag, ha="left", va="top", fontsize=5.5, color=colour,
+                zorder=4, bbox=dict(facecolor="white", edgecolor="none", pad=0.5, alpha=0.75))
+    ax.set_xlim(fs[0] - df * 0.6, fs[-1] + df * 0.6)
+    ax.set_ylim(gs[0] - dg * 0.6, gs[-1] + dg * 0.6)
+    ax.set_xticks(fs)
+    ax.set_yticks(gs)
+    ax.set_xlabel(FSTAR_LABEL)
+    ax.set_ylabel(GAMMA_LABEL)
+    done = sum(q.finished for q in points)
+    ax.set_title(f"{material}:\nthe final column density of each point (frame: its pattern's colour;\n"
+                 f"dashed red: unsettled, dashed grey: not finished; {done} of {len(points)} finished)", fontsize=9)
+    if image is not None:
+        fig.colorbar(image, ax=ax, label="column density / its mean (white: more grains)", shrink=0.85)
+    path = os.path.join(out, f"thumbnails-{name}.png")
+    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def wavelength(maps: "OrderedDict[str, List[Point]]", mode: str, out: str) -> str:
+    fig, ax = plt.subplots(figsize=(6.6, 4.8))
+    materials = {m.name: m.material for m in MAPS[mode]}
+    fill = {name: k == 0 for k, name in enumerate(maps)}
+    drawn = []
+    for name, points in maps.items():
+        for q in points:
+            if q.region is None or q.pattern == "flat" or not (q.wavelength and q.H):
+                continue
+            marker, colour, size = STYLE[q.pattern]
+            ax.scatter([q.p.fstar], [q.wavelength / q.H], marker=marker, s=size, zorder=3,
+                       facecolors=colour if fill[name] else "none", edgecolors="k" if fill[name] else colour,
+                       linewidths=0.6 if fill[name] else 1.3, alpha=0.45 if q.unsettled else 1.0)
+            drawn.append(q.pattern)
+    fs = np.linspace(0.15, 1.0, 200)
+    _, _, e, de = DISPERSION
+    ax.fill_between(fs, dispersion(fs, e - de), dispersion(fs, e + de), color="0.8", zorder=1)
+    ax.plot(fs, dispersion(fs), "-", color="0.25", lw=1.4, zorder=2,
+            label=r"$\lambda/H = 1.0 + 1.1\,f^{*\,-1.32\pm0.03}$ (Umbanhowar & Swinney 2000)")
+    handles = [Line2D([], [], color="0.25", lw=1.4, label=ax.get_lines()[-1].get_label())]
+    for name in maps:
+        handles.append(Line2D([], [], ls="", marker="o", markersize=7,
+                              markerfacecolor="0.5" if fill[name] else "none", markeredgecolor="k",
+                              label=materials[name] + (": filled" if fill[name] else ": open")))
+    for pattern in [p for p in STYLE if p in drawn]:
+        handles.append(Line2D([], [], ls="", marker=STYLE[pattern][0], markerfacecolor=STYLE[pattern][1],
+                              markeredgecolor="k", label=pattern))
+    if not drawn:
+        ax.text(0.5, 0.9, "no patterned point finished yet", ha="center", transform=ax.transAxes, color="0.4")
+    ax.legend(handles=handles, fontsize=7.5, loc="upper right")
+    ax.set_xlabel(FSTAR_LABEL)
+    ax.set_ylabel(r"$\lambda / H$ (dominant wavelength of the column density / layer depth)")
+    ax.set_title(f"Pattern wavelength against frequency ({mode}); faded: unsettled", fontsize=10)
+    ax.set_xlim(0.1, 1.0)
+    ax.grid(True, color="0.93", zorder=0)
+    path = os.path.join(out, "wavelength.png")
+    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+# --- tables ------------------------------------------------------------------------------------
+CSV_COLUMNS = ("point", "Gamma", "fstar", "state", "settle", "settled_cycle", "cycles_done", "pattern",
+               "response", "pattern_fraction", "pattern_wavelength", "lambda_over_H", "H", "amplitude",
+               "psi4", "psi6", "collisions_per_grain", "wall_s")
+
+
+def write_csv(name: str, points: Sequence[Point], out: str) -> str:
+    path = os.path.join(out, f"{name}.csv")
+    with open(path + ".tmp", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(CSV_COLUMNS)
+        for q in points:
+            s = (q.doc.get("summary") or {})
+            lam_h = (q.wavelength / q.H) if (q.wavelength and q.H and q.region and q.pattern != "flat") else None
+            vals = {"point": q.p.point, "Gamma": q.p.Gamma, "fstar": q.p.fstar, "state": q.state,
+                    "settle": q.settle, "cycles_done": q.cycles_done, "lambda_over_H": lam_h,
+                    "wall_s": q.doc.get("wall_s")}
+            w.writerow([_cell(vals[c] if c in vals else s.get(c)) for c in CSV_COLUMNS])
+    os.replace(path + ".tmp", path)
+    return path
+
+
+def _cell(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
+
+
+ABBREV = {"flat": "F", "stripes": "St", "squares": "Sq", "hexagons": "Hx", "disordered": "D", "cellular": "C",
+          "mixed": "M"}
+
+
+def label_grid(points: Sequence[Point]) -> List[str]:
+    """Markdown table: Gamma rows (top: highest) x f* columns, each cell the pattern's
+    abbreviation, '/4' for f/4, '?' unsettled, '·' not finished."""
+    fs, gs = grid_of(points)
+    at = {(q.p.fstar, q.p.Gamma): q for q in points}
+    lines = ["| Γ \\ f* | " + " | ".join(f"{f:g}" for f in fs) + " |",
+             "|---|" + "---|" * len(fs)]
+    for g in reversed(gs):
+        cells = []
+        for f in fs:
+            q = at.get((f, g))
+            if q is None or q.region is None:
+                cells.append("·" if q is None or not q.finished else "–")
+                continue
+            c = ABBREV.get(q.pattern, q.pattern) + ("/4" if q.response == "f/4" and q.pattern != "flat" else "")
+            cells.append(c + ("?" if q.unsettled else ""))
+        lines.append(f"| {g:g} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def onsets(points: Sequence[Point]) -> List[str]:
+    """Per f*: the highest Gamma of the flat layer below the first patterned point, and that
+    point's label (increasing Gamma): the edge of the flat layer, to within the grid step."""
+    fs, gs = grid_of(points)
+    at = {(q.p.fstar, q.p.Gamma): q for q in points}
+    rows = ["| f* | last flat Γ | first patterned Γ (label) | onset Γ_c (midpoint) |", "|---|---|---|---|"]
+    for f in fs:
+        last_flat, first = None, None
+        for g in gs:
+            q = at.get((f, g))
+            if q is None or q.region is None:
+                break
+            if q.pattern == "flat":
+                last_flat = g
+            else:
+                first = q
+                break
+        if first is None:
+            rows.append(f"| {f:g} | {_g(last_flat)} | – | – |")
+            continue
+        mid = "–" if last_flat is None else f"{0.5 * (last_flat + first.p.Gamma):g}"
+        resp = f", {first.response}" if first.response else ""
+        rows.append(f"| {f:g} | {_g(last_flat)} | {first.p.Gamma:g} "
+                    f"({first.pattern}{resp}) | {mid} |")
+    return rows
+
+
+def report(maps: "OrderedDict[str, List[Point]]", mode: str, figs: Dict[str, str], out_md: str) -> str:
+    rel = lambda p: os.path.relpath(p, os.path.dirname(out_md))  # noqa: E731
+    lines = [f"# The Γ–f* maps ({mode})", "",
+             "Written by `python/maps.py` from the digests alone (docs/phase-diagrams.md says how "
+             "the maps are run, the settle rule, and the published maps they are compared with).", ""]
+    for k, p in figs.items():
+        lines.append(f"![{k}]({rel(p)})")
+    lines.append("")
+    for m in MAPS[mode]:
+        points = maps[m.name]
+        done = [q for q in points if q.finished]
+        failed = [q for q in points if q.state == "failed"]
+        uns = [q for q in done if q.unsettled]
+        wall = sum(q.wall_s for q in points)
+        coll = sum(q.collisions for q in points)
+        cost = map_cost(m)
+        lines += [f"## {m.name}: {m.material}", "",
+                  f"`{m.file}`: {len(done)} of {len(points)} points finished ({len(uns)} unsettled at the "
+                  f"cap), {len(failed)} failed, {len(points) - len(done) - len(failed)} to run. "
+                  f"Computed so far: {wall / 3600:.2f} core-hours, {coll:.3g} collisions"
+                  + (f" ({coll / wall:.3g} collisions/s)" if wall > 0 else "") + ". "
+                  f"Estimate for the whole map (docs/phase-diagrams.md): {cost['core_hours_fast'][0]:.1f}–"
+                  f"{cost['core_hours_fast'][1]:.1f} core-hours at {RATE_FAST:.2g} collisions/s, "
+                  f"{cost['core_hours_slow'][0]:.1f}–{cost['core_hours_slow'][1]:.1f} at {RATE_SLOW:.2g}.", "",
+                  "Labels (F flat, St stripes, Sq squares, Hx hexagons, D disordered, C cellular, M mixed; "
+                  "/4: f/4 response; ?: unsettled at the cap; –: finished without a label, failed; ·: not "
+                  "finished):", ""]
+        lines += label_grid(points) + ["", "The edge of the flat layer (increasing Γ at each f*):", ""]
+        lines += onsets(points) + [""]
+        settled = [q.settled_cycle for q in done if q.settle == "settled" and q.settled_cycle is not None]
+        if settled:
+            lines += [f"Settled points: the rule was met at run cycle {min(settled):.0f}–{max(settled):.0f} "
+                      f"(median {float(np.median(settled)):.0f}).", ""]
+    with open(out_md + ".tmp", "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    os.replace(out_md + ".tmp", out_md)
+    return out_md
+
+
+def draw_all(mode: str, results: str, fig_dir: str, report_path: str) -> Dict[str, str]:
+    os.makedirs(fig_dir, exist_ok=True)
+    maps = load(mode, results)
+    figs = OrderedDict()
+    figs["phase diagrams"] = phase_diagrams(maps, mode, fig_dir)
+    for m in MAPS[mode]:
+        figs[f"thumbnails, {m.name}"] = thumbnails(m.name, maps[m.name], m.material, fig_dir)
+    figs["wavelength"] = wavelength(maps, mode, fig_dir)
+    tables = [write_csv(m.name, maps[m.name], fig_dir) for m in MAPS[mode]]
+    report(maps, mode, figs, report_path)
+    return {**figs, **{os.path.basename(t): t for t in tables}, "report": report_path}
+
+
+def _g(v) -> str:
+    return "–" if v is None else f"{v:g}"

@@ -1,0 +1,119 @@
+"""MapPipeline: paperlib's Pipeline for the points of the maps. A point's process is
+`oscillon sweep MAP -o OUT/<map> --point I` (it runs, or resumes, DIR/points/NNNN under the
+point's lock, exactly as a sweep by hand or a Slurm task does); its digest holds the point's
+summary row (the sweep's own summary, src/sweep/summary.hpp: one copy of the rules), its
+strobed labels and wavelengths, and the final column density (the thumbnails)."""
+from __future__ import annotations
+
+import csv
+import datetime
+import hashlib
+import os
+import subprocess
+from typing import Dict, List, Optional, Tuple
+
+import numpy as np
+
+from oscillon_io import RunDir
+from paperlib.common import log
+from paperlib.pipeline import Pipeline
+from paperlib.results import for_display, read_json
+
+from .maps import MAPS, Map, MapPoint, point_cost, RATE_FAST
+
+# summary.csv columns kept in a digest (docs/outputs.md "summary.csv and summary.h5")
+SUMMARY_TEXT = ("state", "pattern", "response", "settle")
+SUMMARY_NUMBERS = ("Gamma", "fstar", "A", "f", "H", "grains_mu", "plate_mu", "stage", "frames",
+                   "pattern_fraction", "frame_correlation", "pattern_wavelength", "wavelength",
+                   "amplitude", "amplitude_std", "psi2", "psi4", "psi6", "contrast",
+                   "collisions_per_grain", "rot_trans_ratio", "cycles_done", "cycles",
+                   "settle_frames", "settle_wavelength_tol", "settled_cycle", "wall_s")
+
+
+def _number(text: str):
+    try:
+        v = float(text)
+    except ValueError:
+        return None
+    return v if np.isfinite(v) else None
+
+
+class MapPipeline(Pipeline):
+    def __init__(self, mode: str, points: List[MapPoint], *args, **kwargs):
+        super().__init__(mode, points, *args, **kwargs)
+        self.maps: Dict[str, Map] = {m.name: m for m in MAPS[mode]}
+
+    def map_dir(self, p: MapPoint) -> str:
+        return os.path.join(self.out, p.map)
+
+    def dir(self, r: MapPoint) -> str:
+        return os.path.join(self.map_dir(r), "points", r.point)
+
+    def command(self, r: MapPoint, action: str, initial_state: Optional[str]) -> Tuple[List[str], str]:
+        # run, run --force and resume alike: the sweep decides from the point's directory
+        cmd = [self.binary, "sweep", r.file, "-o", self.map_dir(r), "--point", str(r.index), "--no-plots"]
+        return cmd, "resume" if action == "resume" else "run"
+
+    def estimated_wall_s(self, r: MapPoint) -> float:
+        """The point at its cap, at RATE_FAST collisions/s (maps.py: the long side, as the
+        paper's estimates are; a finished point's own wall time replaces it)."""
+        if self.mode != "full":
+            return 0.0
+        return point_cost(r, self.maps[r.map].mu)[1] / RATE_FAST
+
+    # --- the digest ---------------------------------------------------------------------------
+    def summary_row(self, p: MapPoint) -> Optional[dict]:
+        """The point's row of OUT/<map>/summary.csv, made afresh by `oscillon sweep --summary-only`
+        (without the binary, as --no-run may be: the summary.csv there is)."""
+        mdir = self.map_dir(p)
+        if os.access(self.binary, os.X_OK):
+            rc = subprocess.run([self.binary, "sweep", p.file, "-o", mdir, "--summary-only", "--no-plots", "-q"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            if rc.returncode != 0:
+                log(f"note   {p.name}: the sweep summary failed: {rc.stderr.strip()[-300:]}")
+        path = os.path.join(mdir, "summary.csv")
+        if not os.path.exists(path):
+            return None
+        with open(path, newline="") as fh:
+            for row in csv.DictReader(fh):
+                if row["point"] == p.point:
+                    out = {k: row.get(k, "") for k in SUMMARY_TEXT}
+                    out.update({k: _number(row.get(k, "")) for k in SUMMARY_NUMBERS})
+                    return out
+        return None
+
+    def make_digest(self, r: MapPoint, d: str) -> Tuple[dict, Dict[str, np.ndarray]]:
+        run = RunDir(d)
+        status, meta = run.status, run.metadata
+        ts = run.timeseries()
+        collisions = (float(np.sum(ts["pair_collisions"]) + np.sum(ts["plate_collisions"])
+                            + np.sum(ts["wall_collisions"])) if "pair_collisions" in ts else None)
+        with open(os.path.join(d, "config.toml"), "rb") as fh:
+            config_sha = hashlib.sha256(fh.read()).hexdigest()
+        system = run.config["system"]
+        doc = {"name": r.name, "role": "map", "variant": r.map, "map": r.map, "point": r.point,
+               "index": r.index, "definition": r.definition(), "config_sha256": config_sha,
+               "state": status.get("state", "stopped"), "settle": status.get("settle", ""),
+               "error": status.get("error", ""), "Gamma": r.Gamma, "fstar": r.fstar,
+               "cycles_done": int(len(ts.get("cycle", []))), "cycles": int(r.settings["cycles"]),
+               "N": int(system["N"]), "Lx": float(system["Lx"]), "Ly": float(system["Ly"]),
+               "H": float(run.layer_depth),
+               "wall_s": float(status["wall_s"]) if status.get("wall_s") else None,
+               "collisions": collisions,
+               "oscillon_version": meta.get("oscillon_version", "?"),
+               "git_commit": meta.get("git_commit", "?"),
+               "written": datetime.datetime.now().isoformat(timespec="seconds"),
+               "summary": self.summary_row(r), "frames": None}
+        arrays: Dict[str, np.ndarray] = {}
+        st = run.strobe() if run.results_path else None
+        if st is not None and len(st):
+            last = st.of_stage(int(st["stage"].max()))
+            doc["frames"] = {"stage": int(st["stage"].max()),
+                             "cycle": st["cycle"][last].astype(int).tolist(),
+                             "pattern": st["pattern"][last].astype(int).tolist(),
+                             "pattern_wavelength": st["pattern_wavelength"][last].tolist()}
+            if st.column_density is not None and len(st.column_density):
+                arrays["column_density"] = for_display(st.column_density[-1])
+                doc["column_density_cycle"] = int(st["cycle"][-1])
+                doc["grid"] = float(st.attrs.get("grid", 1.0))
+        return doc, arrays
