@@ -192,7 +192,7 @@ foreach(t ${PY_MODULE_TESTS})
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OSCILLON_BINARY=$<TARGET_FILE:oscillon>;OSCILLON_BUILD=${CMAKE_BINARY_DIR};OSCILLON_SOURCE=${CMAKE_SOURCE_DIR};MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1")
 endforeach()
 # The sweep tests run two simulations at once: under ctest -j 2 they take both slots.
-foreach(name test_sweep test_sweep_mpi test_sweep_settle)
+foreach(name test_sweep test_sweep_mpi test_sweep_settle test_maps_quick)
   if(TEST e2e_${name})
     set_tests_properties(e2e_${name} PROPERTIES PROCESSORS 2)
   endif()

@@ -15,7 +15,7 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 
 from oscillon_io import RunDir
-from paperlib.common import log
+from paperlib.common import ROOT, log
 from paperlib.pipeline import Pipeline
 from paperlib.results import for_display, read_json
 
@@ -68,7 +68,7 @@ class MapPipeline(Pipeline):
         mdir = self.map_dir(p)
         if os.access(self.binary, os.X_OK):
             rc = subprocess.run([self.binary, "sweep", p.file, "-o", mdir, "--summary-only", "--no-plots", "-q"],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, cwd=ROOT)
             if rc.returncode != 0:
                 log(f"note   {p.name}: the sweep summary failed: {rc.stderr.strip()[-300:]}")
         path = os.path.join(mdir, "summary.csv")
