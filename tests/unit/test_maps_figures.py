@@ -1,0 +1,122 @@
+#!/usr/bin/python3
+"""Unit tests of python/mapslib (python/maps.py, `make maps`) on synthetic digests with known
+answers (ctest unit_test_maps_figures): the boundaries between regions of a map drawn from its
+labels, the label grid and the edge of the flat layer in MAPS.md, the dispersion relation as
+written in docs/phase-diagrams.md, the points of the map files (88 each, named as the sweep
+names them) and the cost model's numbers quoted in the docs, and that every picture is drawn
+from digests alone (also for a map with points not run yet).
+
+    /usr/bin/python3 tests/unit/test_maps_figures.py    (exit status 77: numpy/h5py missing)
+"""
+import os
+import tempfile
+import unittest
+
+import paper_module  # noqa: F401  (exits 77 without numpy/h5py; python/ on the path)
+import mapslib  # noqa: E402,F401
+from mapslib import figures, maps  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def point(m, i, g, f, pattern, response="f/2", settle="settled", state="finished"):
+    p = maps.MapPoint(name=f"{m}-{i:04d}", file="x.toml", map=m, point=f"{i:04d}", index=i, Gamma=g, fstar=f)
+    doc = {"state": state, "N": 100, "Lx": 10.0, "Ly": 10.0, "H": 2.0, "wall_s": 10.0, "collisions": 1e6,
+           "summary": {"pattern": pattern, "response": response, "settle": settle, "pattern_wavelength": 8.0,
+                       "H": 2.0, "settled_cycle": 30.0}}
+    return figures.Point(p, doc, {"column_density": np.full((10, 10), 5, np.uint8)})
+
+
+def grid(labels, m="frictional"):
+    """labels[row][col]: rows Gamma 2, 3, ... (bottom first), columns f* 0.2, 0.3, ..."""
+    out, i = [], 0
+    for r, row in enumerate(labels):
+        for c, lab in enumerate(row):
+            pattern, _, resp = lab.partition("/")
+            out.append(point(m, i, 2.0 + r, round(0.2 + 0.1 * c, 6), pattern,
+                             "f/4" if resp == "4" else ("" if pattern == "flat" else "f/2")))
+            i += 1
+    return out
+
+
+class Boundaries(unittest.TestCase):
+    """Reference: the segments between grid neighbours of different (pattern, response)."""
+
+    def test_onset_line_of_a_flat_row(self):
+        pts = grid([["flat", "flat", "flat"], ["squares", "squares", "stripes"]])
+        segs = figures.boundaries(pts)
+        horiz = sorted(s for s in segs if s[0][1] == s[1][1])
+        vert = [s for s in segs if s[0][0] == s[1][0]]
+        # the flat row against the patterned row: 3 horizontal segments at Gamma 2.5, all onset
+        self.assertEqual(len(horiz), 3)
+        for (x0, y0), (x1, y1), onset in horiz:
+            self.assertAlmostEqual(y0, 2.5)
+            self.assertTrue(onset)
+        # squares | stripes between f* 0.3 and 0.4 in the top row: one vertical, not onset
+        self.assertEqual(len(vert), 1)
+        (x0, y0), (x1, y1), onset = vert[0]
+        self.assertAlmostEqual(x0, 0.35)
+        self.assertEqual((y0, y1), (2.5, 3.5))
+        self.assertFalse(onset)
+
+    def test_response_separates_regions_and_unfinished_points_draw_nothing(self):
+        pts = grid([["squares", "squares/4"]])
+        self.assertEqual(len(figures.boundaries(pts)), 1)
+        pts[1] = point("frictional", 1, 2.0, 0.3, "squares", state="running")
+        self.assertEqual(figures.boundaries(pts), [])
+
+
+class Tables(unittest.TestCase):
+    def test_label_grid_and_onsets(self):
+        pts = grid([["flat", "flat"], ["flat", "stripes"], ["squares/4", "stripes"]])
+        pts[5] = point("frictional", 5, 4.0, 0.3, "stripes", settle="unsettled")
+        lines = figures.label_grid(pts)
+        self.assertEqual(lines[0], "| Γ \\ f* | 0.2 | 0.3 |")
+        self.assertEqual(lines[2], "| 4 | Sq/4 | St? |")   # top row first; ? unsettled
+        self.assertEqual(lines[4], "| 2 | F | F |")
+        onsets = figures.onsets(pts)
+        self.assertIn("| 0.2 | 3 | 4 (squares, f/4) | 3.5 |", onsets)
+        self.assertIn("| 0.3 | 2 | 3 (stripes, f/2) | 2.5 |", onsets)
+
+
+class Dispersion(unittest.TestCase):
+    def test_the_relation_of_the_docs(self):
+        # lambda / H = 1.0 + 1.1 f*^-1.32 (docs/phase-diagrams.md quotes 7.2 at 0.27, 2.3 at 0.9)
+        self.assertAlmostEqual(float(figures.dispersion(1.0)), 2.1)
+        self.assertAlmostEqual(float(figures.dispersion(0.27)), 7.19, places=2)
+        self.assertAlmostEqual(float(figures.dispersion(0.9)), 2.26, places=2)
+
+
+class MapFiles(unittest.TestCase):
+    """Reference: examples/phase-diagram*.toml (Gamma 2..7 by 0.5 x f* 0.2..0.9; oscillon's
+    sweep numbers them with the first axis slowest), and the cost table of the docs."""
+
+    def test_points(self):
+        for m in maps.MAPS["full"]:
+            pts = maps.map_points(m)
+            self.assertEqual(len(pts), 88)
+            self.assertEqual(pts[0].sets, ("drive.Gamma=2", "drive.fstar=0.2"))
+            self.assertEqual(pts[9].sets, ("drive.Gamma=2.5", "drive.fstar=0.3"))
+            self.assertEqual(pts[87].name, f"{m.name}-0087")
+            self.assertEqual(pts[0].settings["cycles"], 120)
+            self.assertEqual(pts[0].settings["frames"], 10)
+
+    def test_cost_quoted_in_the_docs(self):
+        fr, fl = (maps.map_cost(m) for m in maps.MAPS["full"])
+        self.assertEqual([round(x) for x in fr["core_hours_fast"]], [14, 42])
+        self.assertEqual([round(x) for x in fl["core_hours_fast"]], [6, 19])
+        self.assertEqual([round(x) for x in fr["core_hours_slow"]], [46, 138])
+
+
+class Drawing(unittest.TestCase):
+    def test_every_figure_from_digests_even_when_points_are_missing(self):
+        with tempfile.TemporaryDirectory() as d:
+            fig_dir = os.path.join(d, "figures")
+            files = figures.draw_all("quick", os.path.join(d, "results"), fig_dir, os.path.join(d, "MAPS.md"))
+            for f in ("phase-diagrams.png", "thumbnails-frictional.png", "thumbnails-frictionless.png",
+                      "wavelength.png", "frictional.csv", "frictionless.csv"):
+                self.assertGreater(os.path.getsize(os.path.join(fig_dir, f)), 0, f)
+            self.assertIn("0 of 4 points finished", open(files["report"]).read())
+
+
+if __name__ == "__main__":
+    unittest.main()
