@@ -202,7 +202,10 @@ void StrobeRecorder::on_sample(const sim::Engine& e, const sim::Context& ctx, co
   fields_[0].append(cd.data);
   fields_[1].append(env.data);
   fields_[2].append(profile.data);
-  if (ctx.position.stage == settle_stage_) settle_.add({pat.type, pat.wavelength});
+  // The rule watches the run's last stage (the current configuration's: a mid-run change that
+  // splits it, sim/simulation.hpp, starts the count afresh in its new last part).
+  if (ctx.position.stage + 1 == static_cast<std::int32_t>(ctx.config.stages.size()))
+    settle_.add({pat.type, pat.wavelength});
 }
 
 std::string StrobeRecorder::save_state() const { return save_rows(all_series(*this)); }

@@ -59,8 +59,9 @@ class SeriesRecorder : public sim::Observer {
 // `every` cycles (the paper's f/2 strobing: every 2 cycles at phase 0).
 class StrobeRecorder : public sim::Observer {
  public:
-  // `settle`: the settle rule (analysis/settle.hpp) watched over the frames of stage
-  // `settle_stage` (the run's last); settle.frames = 0: never ends the run.
+  // `settle`: the settle rule (analysis/settle.hpp) watched over the frames of the run's last
+  // stage; `settle_stage` is its index when the recorder is made (a resumed run's window is
+  // rebuilt from the stored frames of that stage); settle.frames = 0: never ends the run.
   StrobeRecorder(ResultsFile& file, const OutputSpec& out, double Lx, double Ly, bool fresh,
                  const SettleSpec& settle = {}, std::int32_t settle_stage = -1);
   sim::Trigger trigger() const override { return {every_, phase_, 1}; }
