@@ -64,14 +64,19 @@ class MapPipeline(Pipeline):
     # --- the digest ---------------------------------------------------------------------------
     def summary_row(self, p: MapPoint) -> Optional[dict]:
         """The point's row of OUT/<map>/summary.csv, made afresh by `oscillon sweep --summary-only`
-        (without the binary, as --no-run may be: the summary.csv there is)."""
+        unless it was made after the point's status.json last changed (one summary serves every
+        point that has not changed since; without the binary, as --no-run may be: the summary.csv
+        there is)."""
         mdir = self.map_dir(p)
-        if os.access(self.binary, os.X_OK):
+        path = os.path.join(mdir, "summary.csv")
+        status = os.path.join(self.dir(p), "status.json")
+        fresh = (os.path.exists(path) and os.path.exists(status)
+                 and os.path.getmtime(path) > os.path.getmtime(status))  # made after the point's last change
+        if os.access(self.binary, os.X_OK) and not fresh:
             rc = subprocess.run([self.binary, "sweep", p.file, "-o", mdir, "--summary-only", "--no-plots", "-q"],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, cwd=ROOT)
             if rc.returncode != 0:
                 log(f"note   {p.name}: the sweep summary failed: {rc.stderr.strip()[-300:]}")
-        path = os.path.join(mdir, "summary.csv")
         if not os.path.exists(path):
             return None
         with open(path, newline="") as fh:

@@ -165,6 +165,7 @@ Simulation::Outcome Simulation::run(std::optional<std::int64_t> cycles, const st
   } close{*this};  // asked for in the last cycle: nothing left to change
   const auto& pos = sim_->position();
   if (outcome == sim::Simulation::Outcome::Finished) {
+    ended_early_ = ended_early_ || sim_->ended_early();
     if (session_) {
       session_->results->flush();
       for (const auto& p : output::write_images(session_->dir.results(), session_->dir.images())) log("wrote " + p);

@@ -59,7 +59,9 @@ class Simulation {
   const Stage& current_stage() const;
   bool in_cycle() const { return sim_->in_cycle(); }
   double cycle_phase() const { return sim_->cycle_phase(); }
-  bool finished() const { return sim_->finished(); }
+  // Also when the settle rule ended the run early ([settle]): the sim::Simulation is rebuilt when
+  // the directory's files are closed, so the end is kept here.
+  bool finished() const { return ended_early_ || sim_->finished(); }
   std::int64_t total_cycles() const { return sim_->total_cycles(); }
   bool running() const { return running_; }
   const std::string& directory() const { return directory_; }
@@ -88,6 +90,7 @@ class Simulation {
   std::vector<std::vector<std::string>> queued_changes_;  // asked for during a run
   bool running_ = false;
   std::string failure_;  // the engine error that ended the run, if any
+  bool ended_early_ = false;  // the settle rule ended the run before its last cycle
 };
 
 }  // namespace osc::python

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import oscillon
-from conftest import TINY, cli, read_bytes, tiny_config
+from conftest import BINARY, TINY, cli, read_bytes, tiny_config
 
 
 # ---- run files and RunConfig ---------------------------------------------------------------------
@@ -304,3 +304,24 @@ def test_resume_from_python_continues_bit_for_bit(tmp_path):
     assert read_bytes(d / "checkpoint.bin") == read_bytes(tmp_path / "ref" / "checkpoint.bin")
     with pytest.raises(RuntimeError):
         oscillon.Simulation.resume(str(tmp_path / "nothing"))
+
+
+def test_the_settle_rule_ends_the_last_stage_in_python_as_in_the_cli(tmp_path):
+    """[settle] (src/analysis/settle.hpp): the tiny flat layer's last stage (4 cycles, strobed
+    every cycle) settles after 3 flat frames (cycles 4, 5, 6) and the run ends at cycle 7, before
+    its 8; the Python run is finished there, status.json says settled, and the CLI's run of the
+    same file ends at the same cycle with the same checkpoint."""
+    import subprocess
+    sets = ["output.strobe_every=1", "settle.frames=3"]
+    sim = oscillon.Simulation(tiny_config(sets), directory=str(tmp_path / "py"))
+    sim.run()
+    assert sim.finished and sim.cycle == 7
+    status = json.load(open(tmp_path / "py" / "status.json"))
+    assert status["state"] == "finished" and status["settle"] == "settled" and status["cycle"] == 7
+    run_file = tmp_path / "tiny.toml"
+    run_file.write_text(TINY)
+    subprocess.run([BINARY, "run", str(run_file), "-o", str(tmp_path / "cli"), "-q"]
+                   + [a for s in sets for a in ("--set", s)], check=True)
+    cli = json.load(open(tmp_path / "cli" / "status.json"))
+    assert cli["cycle"] == 7 and cli["settle"] == "settled"
+    assert (tmp_path / "py" / "checkpoint.bin").read_bytes() == (tmp_path / "cli" / "checkpoint.bin").read_bytes()
