@@ -239,13 +239,17 @@ def wavelength(maps: "OrderedDict[str, List[Point]]", mode: str, out: str) -> st
     fig, ax = plt.subplots(figsize=(6.6, 4.8))
     materials = {m.name: m.material for m in MAPS[mode]}
     fill = {name: k == 0 for k, name in enumerate(maps)}
+    # the materials side by side at each f* (a small offset, 1/12 of the grid step each way)
+    fs_all = sorted({q.p.fstar for pts in maps.values() for q in pts})
+    step = spacing(fs_all, 0.1) / 12
+    shift = {name: (k - (len(maps) - 1) / 2) * 2 * step for k, name in enumerate(maps)}
     drawn = []
     for name, points in maps.items():
         for q in points:
             if q.region is None or q.pattern == "flat" or not (q.wavelength and q.H):
                 continue
             marker, colour, size = STYLE[q.pattern]
-            ax.scatter([q.p.fstar], [q.wavelength / q.H], marker=marker, s=size, zorder=3,
+            ax.scatter([q.p.fstar + shift[name]], [q.wavelength / q.H], marker=marker, s=size, zorder=3,
                        facecolors=colour if fill[name] else "none", edgecolors="k" if fill[name] else colour,
                        linewidths=0.6 if fill[name] else 1.3, alpha=0.45 if q.unsettled else 1.0)
             drawn.append(q.pattern)
@@ -266,8 +270,9 @@ def wavelength(maps: "OrderedDict[str, List[Point]]", mode: str, out: str) -> st
         ax.text(0.5, 0.9, "no patterned point finished yet", ha="center", transform=ax.transAxes, color="0.4")
     ax.legend(handles=handles, fontsize=7.5, loc="upper right")
     ax.set_xlabel(FSTAR_LABEL)
-    ax.set_ylabel(r"$\lambda / H$ (dominant wavelength of the column density / layer depth)")
-    ax.set_title(f"Pattern wavelength against frequency ({mode}); faded: unsettled", fontsize=10)
+    ax.set_ylabel(r"$\lambda / H$ (pattern wavelength / layer depth)")
+    ax.set_title(f"Pattern wavelength against frequency ({mode}): the column density's dominant\n"
+                 f"wavelength; materials side by side at each f*; faded: unsettled", fontsize=9.5)
     ax.set_xlim(0.1, 1.0)
     ax.grid(True, color="0.93", zorder=0)
     path = os.path.join(out, "wavelength.png")
