@@ -39,7 +39,11 @@ def load():
     return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
-def run_child(cmd):
+class ChildFailed(Exception):
+    pass
+
+
+def run_child(cmd, fatal=True):
     """Runs cmd; returns (stdout, peak RSS in bytes of that child alone)."""
     with tempfile.TemporaryFile() as out:
         p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.PIPE)
@@ -48,9 +52,26 @@ def run_child(cmd):
         err = p.stderr.read().decode(errors="replace")
         p.stderr.close()
         if p.returncode != 0:
+            if not fatal:
+                raise ChildFailed(err)
             sys.exit(f"compare: {' '.join(cmd)} failed ({p.returncode}):\n{err}")
         out.seek(0)
         return out.read().decode(), usage.ru_maxrss * 1024
+
+
+def format1_copy(state):
+    """The prepared state as a checkpoint of format 1 (magic OSCCKPT1, no CRC-32), for binaries
+    older than format 2 (which added the trailing CRC-32 and nothing else): written once beside it."""
+    with open(state, "rb") as f:
+        data = f.read()
+    if data[:8] != b"OSCCKPT2":
+        return state
+    old = state + ".format1"
+    if not os.path.exists(old) or os.path.getmtime(old) < os.path.getmtime(state):
+        with open(old + ".tmp", "wb") as f:
+            f.write(b"OSCCKPT1" + data[8:-4])
+        os.replace(old + ".tmp", old)
+    return old
 
 
 def bench_case(binary, case, seconds):
@@ -80,7 +101,7 @@ name = "measure"
 cycles = {cycles}
 """)
     out = os.path.join(workdir, "run")
-    _, rss = run_child([binary, "run", toml, "-o", out, "-q", "--force"])
+    _, rss = run_child([binary, "run", toml, "-o", out, "-q", "--force"], fatal=False)
     with open(os.path.join(out, "status.json")) as f:
         wall = json.load(f)["wall_s"]
     with open(os.path.join(out, "log.txt")) as f:
@@ -113,7 +134,9 @@ def main():
         state = os.path.join(cache, "bench-cache", "layer-paper.state")
         if not os.path.exists(state):  # NEW's bench prepares it once (and measures one cycle)
             run_child([binaries["NEW"], "bench", PAPER, "--json", "--seconds", "1", "--cache-dir", cache])
-        print(f"layer-paper: both binaries start from the prepared state {state}", flush=True)
+        print(f"layer-paper: both binaries start from the prepared state {state} (a binary that reads "
+              "only checkpoints of format 1 gets a copy in that format)", flush=True)
+    states = {"OLD": state, "NEW": state}
     summary = []
     for case in a.cases:
         rates = {"OLD": [], "NEW": []}
@@ -122,8 +145,19 @@ def main():
             order = ["OLD", "NEW"] if r % 2 == 0 else ["NEW", "OLD"]
             for who in order:
                 if case == PAPER:
-                    with tempfile.TemporaryDirectory(prefix="oscillon-compare-") as d:
-                        rate, bpg, coll = paper_run(binaries[who], state, a.paper_cycles, d)
+                    rate, bpg, coll = None, None, None
+                    for attempt in (states[who], format1_copy(state)):
+                        with tempfile.TemporaryDirectory(prefix="oscillon-compare-") as d:
+                            try:
+                                rate, bpg, coll = paper_run(binaries[who], attempt, a.paper_cycles, d)
+                                states[who] = attempt
+                                break
+                            except ChildFailed as e:
+                                # A binary older than checkpoint format 2 reads the format-1 copy.
+                                if "not an oscillon checkpoint" not in str(e) or attempt != states[who]:
+                                    sys.exit(f"compare: {binaries[who]} run failed:\n{e}")
+                    if rate is None:
+                        sys.exit(f"compare: {binaries[who]} reads neither {state} nor its format-1 copy")
                 else:
                     rate, bpg, coll = bench_case(binaries[who], case, a.seconds)
                 rates[who].append(rate)
