@@ -25,6 +25,13 @@ class Calendar {
   std::int32_t top() const { return heap_.empty() ? 0 : heap_[0].grain; }
   double top_time() const { return heap_.empty() ? kInfinity : heap_[0].time; }
   double time_of(std::int32_t i) const { return entry_[i].time; }
+  // The grain whose key is next after top()'s in the heap (-1 if the heap holds one key): most
+  // often the next event's grain, whose lines the engine fetches while it takes the top event.
+  std::int32_t runner_up() const {
+    const std::size_t n = heap_.size();
+    if (n < 2) return -1;
+    return n == 2 || heap_[1].time < heap_[2].time ? heap_[1].grain : heap_[2].grain;
+  }
   std::int32_t size() const { return static_cast<std::int32_t>(entry_.size()); }
   std::size_t memory_bytes() const {
     return entry_.capacity() * sizeof(Entry) + head_.capacity() * sizeof(std::int32_t) +

@@ -170,7 +170,7 @@ Engine::Engine(const Geometry& geometry, const Materials& materials, const physi
   count_.assign(n, 0);
   ev_.assign(n, Event{});
   prefetch_ = static_cast<std::size_t>(n) * sizeof(Grain) > kPrefetchAbove;
-  last_collision_.assign(n, -std::numeric_limits<double>::infinity());
+  if (tc_model()) last_collision_.assign(n, -std::numeric_limits<double>::infinity());
   synchronize();
 }
 
@@ -179,6 +179,7 @@ Engine::Engine(const Geometry& geometry, const Materials& materials, const physi
 void Engine::advance_to(double t_end) {
   while (calendar_.size() > 0 && calendar_.top_time() <= t_end) {
     const std::int32_t i = calendar_.top();
+    if (prefetch_) prefetch_grain(calendar_.runner_up());  // likely the next event's
     const Event ev = ev_[i];
     now_ = ev.time;
     if (++window_events_ >= collapse_window()) [[unlikely]] watch_for_collapse(i, ev);
@@ -288,14 +289,15 @@ void Engine::move_slots(const std::vector<std::int32_t>& order, bool with_events
   // in memory).
   const std::int32_t n = size();
   if (with_events) {
-    permute_in_place(order, g_, w_, id_, last_collision_, count_, ev_);
+    permute_in_place(order, g_, w_, id_, count_, ev_);
     std::vector<std::int32_t> slot_of(n);  // a grain's new slot, by its old one
     for (std::int32_t k = 0; k < n; ++k) slot_of[order[k]] = k;
     for (Event& e : ev_)
       if (e.partner >= 0) e.partner = slot_of[e.partner];
   } else {
-    permute_in_place(order, g_, w_, id_, last_collision_);
+    permute_in_place(order, g_, w_, id_);
   }
+  if (!last_collision_.empty()) permute_in_place(order, last_collision_);
   cells_.move_members(order);
 }
 
@@ -309,14 +311,29 @@ void Engine::sort_memory() {
   for (std::int32_t k = 0; k < size(); ++k) calendar_.update(k, ev_[k].time);
 }
 
+void Engine::set_materials(const Materials& m) {
+  materials_ = m;
+  if (tc_model() && last_collision_.empty())
+    last_collision_.assign(g_.size(), -std::numeric_limits<double>::infinity());
+}
+
 std::vector<double> Engine::last_collision() const {
+  if (last_collision_.empty()) return {};
   std::vector<double> out(g_.size());
   for (std::size_t k = 0; k < g_.size(); ++k) out[id_[k]] = last_collision_[k];
   return out;
 }
 
 void Engine::set_last_collision(const std::vector<double>& t) {
+  if (last_collision_.empty() || t.empty()) return;  // the TC model is off, or no clocks kept
   for (std::size_t k = 0; k < g_.size(); ++k) last_collision_[k] = t.at(id_[k]);
+}
+
+void Engine::prefetch_grain(std::int32_t i) const {
+  if (i < 0) return;
+  __builtin_prefetch(g_.data() + i);
+  __builtin_prefetch(ev_.data() + i);
+  cells_.prefetch_cell_of(i);
 }
 
 void Engine::advance(std::int32_t i) {
@@ -465,7 +482,7 @@ void Engine::collide_pair(std::int32_t i, std::int32_t j) {
     ++counters_.pair;
     ++count_[i];
     ++count_[j];
-    last_collision_[i] = last_collision_[j] = now_;
+    if (!last_collision_.empty()) last_collision_[i] = last_collision_[j] = now_;
   } else {
     ++counters_.stale;  // rounding left them not approaching: nothing to do
   }
@@ -527,7 +544,7 @@ void Engine::collide_wall(std::int32_t i, const Event& ev) {
       default: ++counters_.sidewall;
     }
     ++count_[i];
-    last_collision_[i] = now_;
+    if (!last_collision_.empty()) last_collision_[i] = now_;
   } else {
     ++counters_.stale;
   }

@@ -90,8 +90,10 @@ class Engine {
   // (docs/performance.md); bench-callgrind's `state FILE L M S` measures it.
   void sort_memory();
 
-  // Material changes take effect at once (they do not move any pending event).
-  void set_materials(const Materials& m) { materials_ = m; }
+  // Material changes take effect at once (they do not move any pending event). The TC model's
+  // clocks are kept only while some material has tc > 0: switched on, they start at -infinity
+  // (no recent collision), as after a resume from a checkpoint written without them.
+  void set_materials(const Materials& m);
   // New drive amplitude and frequency from now on, phase continuous; synchronizes. Throws if the
   // plate would jump (A changed while sin(phase) != 0): change it at a cycle boundary.
   void set_drive(double A, double f);
@@ -116,8 +118,8 @@ class Engine {
   std::vector<OverlapReport> find_overlaps(double tol = 1e-9) const;
   // The deepest overlap seen at any collision so far.
   const OverlapReport& worst_collision_overlap() const { return worst_overlap_; }
-  // Last-collision times of the TC model (part of the state when tc > 0).
-  // Indexed by grain id.
+  // Last-collision times of the TC model (part of the state when tc > 0), indexed by grain id;
+  // empty while no material has tc > 0 (then they are not kept: nothing reads them).
   std::vector<double> last_collision() const;
   void set_last_collision(const std::vector<double>& t);
 
@@ -131,6 +133,8 @@ class Engine {
   using Grain = physics::Flight;  // hot state, valid at its own time t; one cache line
 
   void advance(std::int32_t i);
+  // Starts fetching the lines an event of grain i reads first (its flight, event and cell).
+  void prefetch_grain(std::int32_t i) const;
   // A prediction's candidate partners: the grains of the 27 cells around it (Engine::predict).
   struct Candidates {
     static constexpr int kCapacity = CellGrid::kGatherSpace + 20;
@@ -165,6 +169,9 @@ class Engine {
     return d;
   }
   bool tc_elastic(std::int32_t i, std::int32_t j, double tc) const;
+  bool tc_model() const {
+    return materials_.grains.tc > 0 || materials_.plate.tc > 0 || materials_.sidewalls.tc > 0;
+  }
   void note_overlap(std::int32_t i, std::int32_t j, double depth);
   void watch_for_collapse(std::int32_t i, const events::Event& ev);
   std::uint64_t collapse_window() const { return 64ull * static_cast<std::uint64_t>(size()) + 4096; }
@@ -188,7 +195,7 @@ class Engine {
   HugeVector<Vec3> w_;                  // spins
   HugeVector<std::uint32_t> count_;     // event counters (stale detection)
   HugeVector<events::Event> ev_;        // the pending event of each grain
-  std::vector<double> last_collision_;  // TC model
+  std::vector<double> last_collision_;  // TC model (empty while no material has tc > 0)
   events::Calendar calendar_;
   CellGrid cells_;
 
