@@ -1,6 +1,7 @@
 // oscillon: event-driven simulation of vibrated granular layers (Moon, Swift & Swinney 2004).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <malloc.h>
 
 #include "app/commands.hpp"
 #include "io/dir_lock.hpp"
@@ -9,6 +10,13 @@
 
 int main(int argc, char** argv) {
   using namespace osc::app;
+#if defined(__GLIBC__)
+  // Blocks of 1 MiB or more are always mapped on their own and returned to the system when
+  // freed. (glibc's default raises this threshold after the first such free, up to 32 MiB, so
+  // the snapshot read from a large checkpoint would stay in the heap, unused, for the whole run:
+  // 60 bytes per grain of a 181,390-grain layer's peak RSS.)
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
   CLI::App cli{"oscillon: event-driven molecular dynamics of vertically vibrated granular layers\n"
                "(frictional inelastic hard spheres, Walton's collision model; Moon, Swift & Swinney,\n"
                "Phys. Rev. E 69, 031301, 2004)"};

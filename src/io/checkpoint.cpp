@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -45,7 +46,8 @@ class Writer {
 
 class Reader {
  public:
-  Reader(std::string bytes, std::string path) : b_(std::move(bytes)), path_(std::move(path)) {}
+  // Reads from `bytes` (not copied: they must outlive the reader).
+  Reader(std::string_view bytes, std::string path) : b_(bytes), path_(std::move(path)) {}
   template <class T>
   T pod() {
     need(sizeof(T));
@@ -57,7 +59,7 @@ class Reader {
   std::string str() {
     const auto n = pod<std::uint64_t>();
     need(n);
-    std::string s = b_.substr(at_, n);
+    std::string s(b_.substr(at_, n));
     at_ += n;
     return s;
   }
@@ -81,7 +83,7 @@ class Reader {
   void need(std::size_t n) const {
     if (n > b_.size() - at_) throw std::runtime_error("checkpoint " + path_ + " is truncated");
   }
-  std::string b_;
+  std::string_view b_;
   std::string path_;
   std::size_t at_ = 0;
 };
@@ -103,11 +105,11 @@ Checkpoint capture(const sim::Engine& engine, const sim::RunPosition& pos, const
 }
 
 namespace {
-// The engine from the checkpoint c whose state (at c.time) is s.
-sim::Engine engine_from(const Checkpoint& c, Snapshot& s, const sim::Geometry& geometry,
+// The engine from the checkpoint c whose state (at c.time) is s (taken: freed as it is copied).
+sim::Engine engine_from(const Checkpoint& c, Snapshot&& s, const sim::Geometry& geometry,
                         const sim::Materials& materials) {
   s.time = c.time;
-  sim::Engine e(geometry, materials, physics::Drive(c.A, c.f, c.t_ref, c.phase_ref), s);
+  sim::Engine e(geometry, materials, physics::Drive(c.A, c.f, c.t_ref, c.phase_ref), std::move(s));
   e.set_counters(c.counters);
   e.set_last_collision(c.last_collision);
   return e;
@@ -115,12 +117,11 @@ sim::Engine engine_from(const Checkpoint& c, Snapshot& s, const sim::Geometry& g
 }  // namespace
 
 sim::Engine restore_engine(const Checkpoint& c, const sim::Geometry& geometry, const sim::Materials& materials) {
-  Snapshot s = c.state;
-  return engine_from(c, s, geometry, materials);
+  return engine_from(c, Snapshot(c.state), geometry, materials);
 }
 
 sim::Engine restore_engine(Checkpoint&& c, const sim::Geometry& geometry, const sim::Materials& materials) {
-  return engine_from(c, c.state, geometry, materials);
+  return engine_from(c, std::move(c.state), geometry, materials);
 }
 
 void write_checkpoint(const std::string& path, const Checkpoint& c) {
@@ -166,7 +167,7 @@ Checkpoint read_checkpoint(const std::string& path) {
     throw std::runtime_error(fmt::format(
         "checkpoint {} is damaged or truncated: its CRC-32 is {:08x}, its contents give {:08x} ({} bytes)", path,
         stored, computed, bytes.size()));
-  Reader r(bytes.substr(sizeof(kMagic), bytes.size() - sizeof(kMagic) - sizeof stored), path);
+  Reader r(std::string_view(bytes).substr(sizeof(kMagic), bytes.size() - sizeof(kMagic) - sizeof stored), path);
   Checkpoint c;
   c.config_toml = r.str();
   c.position.stage = r.pod<std::int32_t>();

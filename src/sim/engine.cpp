@@ -155,16 +155,31 @@ RingReport find_rigid_rings(const Snapshot& s, double sigma, const double length
 Engine::Engine(const Geometry& geometry, const Materials& materials, const physics::Drive& drive,
                const Snapshot& state)
     : geo_(geometry), materials_(materials), drive_(drive), now_(state.time) {
+  start(state, nullptr);
+}
+
+Engine::Engine(const Geometry& geometry, const Materials& materials, const physics::Drive& drive,
+               Snapshot&& state)
+    : geo_(geometry), materials_(materials), drive_(drive), now_(state.time) {
+  start(state, &state);
+}
+
+void Engine::start(const Snapshot& state, Snapshot* release) {
   if (geo_.sigma <= 0 || geo_.Lx <= 0 || geo_.Ly <= 0 || geo_.Lz < 0 || geo_.K <= 0)
     throw std::invalid_argument("Engine: box sides, diameter and K must be positive");
   v_scale_ = geo_.gravity > 0 ? std::sqrt(geo_.gravity * geo_.sigma) : 1.0;
   const auto n = static_cast<std::int32_t>(state.r.size());
-  g_.resize(n);
-  for (std::int32_t i = 0; i < n; ++i) g_[i] = {state.r[i], state.v[i], state.time};
+  if (state.v.size() != state.r.size())
+    throw std::invalid_argument("Engine: the state has velocities for a different number of grains");
   if (!state.w.empty() && static_cast<std::int32_t>(state.w.size()) != n)
     throw std::invalid_argument("Engine: the state has spins for a different number of grains");
+  const double t = state.time;
+  g_.resize(n);
+  for (std::int32_t i = 0; i < n; ++i) g_[i] = {state.r[i], state.v[i], t};
+  if (release) release->r = {}, release->v = {};  // each array is freed once it is copied
   w_.assign(n, Vec3{});
   if (!state.w.empty()) std::copy(state.w.begin(), state.w.end(), w_.begin());
+  if (release) release->w = {};
   id_.resize(n);
   for (std::int32_t i = 0; i < n; ++i) id_[i] = i;
   count_.assign(n, 0);

@@ -78,6 +78,10 @@ class Engine {
   // Starts from `state` (positions, velocities, spins at state.time; drive phase state.phase).
   Engine(const Geometry& geometry, const Materials& materials, const physics::Drive& drive,
          const Snapshot& state);
+  // The same, taking the state's memory: each of its arrays is freed as soon as it is copied
+  // (restoring a large checkpoint does not hold the snapshot beside the engine's arrays).
+  Engine(const Geometry& geometry, const Materials& materials, const physics::Drive& drive,
+         Snapshot&& state);
 
   // Processes every event up to time t (inclusive) and sets the clock to t. Does not move grains
   // that have no event: their local clocks stay behind.
@@ -131,6 +135,8 @@ class Engine {
 
  private:
   using Grain = physics::Flight;  // hot state, valid at its own time t; one cache line
+
+  void start(const Snapshot& state, Snapshot* release);  // the constructors' work
 
   void advance(std::int32_t i);
   // Starts fetching the lines an event of grain i reads first (its flight, event and cell).
