@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/huge_pages.hpp"
+#include "core/prefetch.hpp"
 #include "core/vec3.hpp"
 
 namespace osc::sim {
@@ -68,7 +69,7 @@ class CellGrid {
   // of the cell, if any, into the slot freed.
   void remove(std::int32_t i);
   const CellCoord& cell_of(std::int32_t i) const { return where_[i]; }
-  void prefetch_cell_of(std::int32_t i) const { __builtin_prefetch(where_.data() + i); }
+  void prefetch_cell_of(std::int32_t i) const { prefetch(where_.data() + i); }
   // Members of cell c in slot order, then its spilled members (for tests and checks).
   std::vector<std::int32_t> members(std::int32_t c) const;
   std::size_t spilled() const { return spill_.size(); }

@@ -344,13 +344,6 @@ void Engine::set_last_collision(const std::vector<double>& t) {
   for (std::size_t k = 0; k < g_.size(); ++k) last_collision_[k] = t.at(id_[k]);
 }
 
-void Engine::prefetch_grain(std::int32_t i) const {
-  if (i < 0) return;
-  __builtin_prefetch(g_.data() + i);
-  __builtin_prefetch(ev_.data() + i);
-  cells_.prefetch_cell_of(i);
-}
-
 void Engine::advance(std::int32_t i) {
   Grain& p = g_[i];
   const double dt = now_ - p.t;

@@ -18,6 +18,7 @@
 
 #include "core/config.hpp"
 #include "core/huge_pages.hpp"
+#include "core/prefetch.hpp"
 #include "core/snapshot.hpp"
 #include "core/vec3.hpp"
 #include "events/calendar.hpp"
@@ -140,7 +141,12 @@ class Engine {
 
   void advance(std::int32_t i);
   // Starts fetching the lines an event of grain i reads first (its flight, event and cell).
-  void prefetch_grain(std::int32_t i) const;
+  void prefetch_grain(std::int32_t i) const {
+    if (i < 0) return;
+    prefetch(g_.data() + i);
+    prefetch(ev_.data() + i);
+    cells_.prefetch_cell_of(i);
+  }
   // A prediction's candidate partners: the grains of the 27 cells around it (Engine::predict).
   struct Candidates {
     static constexpr int kCapacity = CellGrid::kGatherSpace + 20;
