@@ -155,22 +155,37 @@ RingReport find_rigid_rings(const Snapshot& s, double sigma, const double length
 Engine::Engine(const Geometry& geometry, const Materials& materials, const physics::Drive& drive,
                const Snapshot& state)
     : geo_(geometry), materials_(materials), drive_(drive), now_(state.time) {
+  start(state, nullptr);
+}
+
+Engine::Engine(const Geometry& geometry, const Materials& materials, const physics::Drive& drive,
+               Snapshot&& state)
+    : geo_(geometry), materials_(materials), drive_(drive), now_(state.time) {
+  start(state, &state);
+}
+
+void Engine::start(const Snapshot& state, Snapshot* release) {
   if (geo_.sigma <= 0 || geo_.Lx <= 0 || geo_.Ly <= 0 || geo_.Lz < 0 || geo_.K <= 0)
     throw std::invalid_argument("Engine: box sides, diameter and K must be positive");
   v_scale_ = geo_.gravity > 0 ? std::sqrt(geo_.gravity * geo_.sigma) : 1.0;
   const auto n = static_cast<std::int32_t>(state.r.size());
-  g_.resize(n);
-  for (std::int32_t i = 0; i < n; ++i) g_[i] = {state.r[i], state.v[i], state.time};
+  if (state.v.size() != state.r.size())
+    throw std::invalid_argument("Engine: the state has velocities for a different number of grains");
   if (!state.w.empty() && static_cast<std::int32_t>(state.w.size()) != n)
     throw std::invalid_argument("Engine: the state has spins for a different number of grains");
+  const double t = state.time;
+  g_.resize(n);
+  for (std::int32_t i = 0; i < n; ++i) g_[i] = {state.r[i], state.v[i], t};
+  if (release) release->r = {}, release->v = {};  // each array is freed once it is copied
   w_.assign(n, Vec3{});
   if (!state.w.empty()) std::copy(state.w.begin(), state.w.end(), w_.begin());
+  if (release) release->w = {};
   id_.resize(n);
   for (std::int32_t i = 0; i < n; ++i) id_[i] = i;
   count_.assign(n, 0);
   ev_.assign(n, Event{});
   prefetch_ = static_cast<std::size_t>(n) * sizeof(Grain) > kPrefetchAbove;
-  last_collision_.assign(n, -std::numeric_limits<double>::infinity());
+  if (tc_model()) last_collision_.assign(n, -std::numeric_limits<double>::infinity());
   synchronize();
 }
 
@@ -179,6 +194,7 @@ Engine::Engine(const Geometry& geometry, const Materials& materials, const physi
 void Engine::advance_to(double t_end) {
   while (calendar_.size() > 0 && calendar_.top_time() <= t_end) {
     const std::int32_t i = calendar_.top();
+    if (prefetch_) prefetch_grain(calendar_.runner_up());  // likely the next event's
     const Event ev = ev_[i];
     now_ = ev.time;
     if (++window_events_ >= collapse_window()) [[unlikely]] watch_for_collapse(i, ev);
@@ -288,14 +304,15 @@ void Engine::move_slots(const std::vector<std::int32_t>& order, bool with_events
   // in memory).
   const std::int32_t n = size();
   if (with_events) {
-    permute_in_place(order, g_, w_, id_, last_collision_, count_, ev_);
+    permute_in_place(order, g_, w_, id_, count_, ev_);
     std::vector<std::int32_t> slot_of(n);  // a grain's new slot, by its old one
     for (std::int32_t k = 0; k < n; ++k) slot_of[order[k]] = k;
     for (Event& e : ev_)
       if (e.partner >= 0) e.partner = slot_of[e.partner];
   } else {
-    permute_in_place(order, g_, w_, id_, last_collision_);
+    permute_in_place(order, g_, w_, id_);
   }
+  if (!last_collision_.empty()) permute_in_place(order, last_collision_);
   cells_.move_members(order);
 }
 
@@ -309,13 +326,21 @@ void Engine::sort_memory() {
   for (std::int32_t k = 0; k < size(); ++k) calendar_.update(k, ev_[k].time);
 }
 
+void Engine::set_materials(const Materials& m) {
+  materials_ = m;
+  if (tc_model() && last_collision_.empty())
+    last_collision_.assign(g_.size(), -std::numeric_limits<double>::infinity());
+}
+
 std::vector<double> Engine::last_collision() const {
+  if (last_collision_.empty()) return {};
   std::vector<double> out(g_.size());
   for (std::size_t k = 0; k < g_.size(); ++k) out[id_[k]] = last_collision_[k];
   return out;
 }
 
 void Engine::set_last_collision(const std::vector<double>& t) {
+  if (last_collision_.empty() || t.empty()) return;  // the TC model is off, or no clocks kept
   for (std::size_t k = 0; k < g_.size(); ++k) last_collision_[k] = t.at(id_[k]);
 }
 
@@ -465,7 +490,7 @@ void Engine::collide_pair(std::int32_t i, std::int32_t j) {
     ++counters_.pair;
     ++count_[i];
     ++count_[j];
-    last_collision_[i] = last_collision_[j] = now_;
+    if (!last_collision_.empty()) last_collision_[i] = last_collision_[j] = now_;
   } else {
     ++counters_.stale;  // rounding left them not approaching: nothing to do
   }
@@ -527,7 +552,7 @@ void Engine::collide_wall(std::int32_t i, const Event& ev) {
       default: ++counters_.sidewall;
     }
     ++count_[i];
-    last_collision_[i] = now_;
+    if (!last_collision_.empty()) last_collision_[i] = now_;
   } else {
     ++counters_.stale;
   }
