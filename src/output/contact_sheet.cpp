@@ -82,6 +82,7 @@ class Canvas {
   // Text at (x, y) = its top-left corner, `scale` pixels per font pixel; unknown characters are
   // drawn as spaces (upper case as lower case).
   void text(int x, int y, const std::string& s, int scale = 1) {
+    if (!s.empty()) texts_.push_back({s, x, y, scale});
     for (char ch : s) {
       const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
       for (const Glyph& g : kFont) {
@@ -99,20 +100,24 @@ class Canvas {
     for (int x = x0; x <= x1; ++x) set(x, y0, 0, 0, 0), set(x, y1, 0, 0, 0);
     for (int y = y0; y <= y1; ++y) set(x0, y, 0, 0, 0), set(x1, y, 0, 0, 0);
   }
-  void write(const std::string& path) const { io::write_png_rgb(path, w_, h_, rgb_); }
+  SheetLayout write(const std::string& path) const {
+    io::write_png_rgb(path, w_, h_, rgb_);
+    return {w_, h_, texts_};
+  }
 
  private:
   int w_, h_;
   std::vector<std::uint8_t> rgb_;
+  std::vector<SheetText> texts_;
 };
 
 std::string fmt_len(double v) { return fmt::format("{:g}", std::round(v * 10) / 10); }
 
 }  // namespace
 
-void write_contact_sheet(const std::string& path, const std::string& title, const std::vector<SheetPanel>& panels,
-                         double vmax) {
-  if (panels.empty()) return;
+SheetLayout write_contact_sheet(const std::string& path, const std::string& title,
+                                const std::vector<SheetPanel>& panels, double vmax) {
+  if (panels.empty()) return {};
   if (!(vmax > 0))
     for (const auto& p : panels)
       for (double v : p.frame.data) vmax = std::max(vmax, v);
@@ -164,7 +169,7 @@ void write_contact_sheet(const std::string& path, const std::string& title, cons
   c.text(bx + bar_w + 4, by0 + bh - 7, "0");
   c.text(bx, by0 - kCharH - 2, "grains");
   c.text(bx, by0 + bh + 4, "per cell");
-  c.write(path);
+  return c.write(path);
 }
 
 }  // namespace osc::output

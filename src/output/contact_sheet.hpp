@@ -17,8 +17,22 @@ struct SheetPanel {
   std::string caption2;       // second line (may be empty), e.g. "f/2 snr 12.3"
 };
 
-// Writes the sheet atomically (io/png). vmax <= 0: the largest value of all frames.
-void write_contact_sheet(const std::string& path, const std::string& title, const std::vector<SheetPanel>& panels,
-                         double vmax = 0);
+// What a sheet shows, for a reader (and a test) to check that it is a figure: its size in
+// pixels and every text drawn on it, where (top-left corner, px) and how large (pixels per font
+// pixel): the title, the colour scale's description, the panels' captions, the axes' names and
+// extents, and the colour bar's label and ends.
+struct SheetText {
+  std::string text;
+  int x = 0, y = 0, scale = 1;
+};
+struct SheetLayout {
+  int width = 0, height = 0;  // [px]
+  std::vector<SheetText> texts;
+};
+
+// Writes the sheet atomically (io/png). vmax <= 0: the largest value of all frames. No panels:
+// nothing written (an empty layout).
+SheetLayout write_contact_sheet(const std::string& path, const std::string& title,
+                                const std::vector<SheetPanel>& panels, double vmax = 0);
 
 }  // namespace osc::output

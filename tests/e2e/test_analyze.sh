@@ -50,6 +50,17 @@ pass "analyze exits 0"
 for f in analysis.h5 analysis.csv; do
   if [ -s "$run/$f" ]; then pass "$f written"; else fail "$f missing or empty"; fi
 done
+# The contact sheet (its figure elements: tests/unit/test_output_contact_sheet.cpp): a PNG
+# (signature, IHDR) wide enough for the 6 frames' panels in one row.
+sheet=$("$PY" - "$run/images/contact_sheet.png" <<'PYEOF' 2>&1
+import struct, sys
+b = open(sys.argv[1], "rb").read(33)
+ok = b[:8] == b"\x89PNG\r\n\x1a\n" and b[12:16] == b"IHDR"
+w, h = struct.unpack(">II", b[16:24]) if ok else (0, 0)
+print("ok" if ok and w > 6 * 150 and h > 150 else f"not the expected PNG: {b[:16]!r} {w} x {h}")
+PYEOF
+)
+[ "$sheet" = ok ] && pass "images/contact_sheet.png written (a PNG of the 6 frames)" || fail "contact sheet: $sheet"
 [ ! -e "$run/analysis.h5.tmp" ] || fail "analysis.h5.tmp left behind"
 for s in frictional smooth-3.4 "column_density:" "impact_ft"; do
   grep -qF -- "$s" <<<"$out" || fail "analyze output lacks '$s'"
