@@ -254,10 +254,18 @@ PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, 
     double psi = kNaN;
     const char* of = "";
   };
+  // Hexagons are the pattern of resonant triads (three waves at 120 degrees whose quadratic
+  // coupling fixes their phases): the field is skewed (|skewness| >= skewness_min, beyond a
+  // Gaussian field's, such as a random superposition of waves on the ring, whose extrema are
+  // nearly as ordered), and the lattice is the isolated extrema on the tail side of its
+  // distribution (bright spots: skewness > 0; holes inside a honeycomb of ridges: < 0); the
+  // other side is the honeycomb's vertices. Squares are symmetric: either side.
+  const bool triads = std::abs(info.skewness) >= info.skewness_min, tail_peaks = info.skewness >= 0;
   auto best = [&](int m, double psi_min, double lo, double hi) {
     Lattice L;
     for (const auto& [ex, of] : {std::pair{&info.peaks, "peaks"}, std::pair{&info.holes, "holes"}}) {
       if (ex->count < kLatticePoints) continue;
+      if (m == 6 && (!triads || (ex == &info.peaks) != tail_peaks)) continue;
       const double psi = m == 4 ? ex->psi4 : ex->psi6;
       const double a = ex->spacing / lam;
       if (!(a >= lo && a <= hi)) continue;

@@ -32,13 +32,23 @@
 //     the cells (local_order.hpp: the cores on the side opposite the distribution's tail, of area
 //     (lambda/4)^2 ... 2 lambda^2) and the skewness of the smoothed field.
 //
-// Decision (first match wins). Each lattice threshold is halfway between the value of points
+// Decision (first match wins). The squares threshold is halfway between the psi4 of points
 // without order (Poisson points: psi4 0.44, psi6 0.38, local_order.hpp) and a perfect lattice
-// (1); the coherence threshold halfway between an isotropic field's (~0.2) and stripes' (1).
+// (1). The hexagons threshold allows the same lattice distortion: bonds whose angles scatter by
+// sigma give psi_m ~ exp(-m^2 sigma^2 / 2), so psi4 = 0.72 is sigma = 0.20 rad, which makes
+// psi6 = 0.72^(36/16) = 0.48 (halfway in psi6 itself, 0.69, would ask a hexagonal lattice to be
+// half as distorted as a square one; the distorted hexagons of a 100-sigma box with sidewalls,
+// tests/data/hex100-walls.toml, have psi6 0.5-0.6). The coherence threshold is halfway between
+// an isotropic field's (~0.2) and stripes' (1).
 //   flat       snr < 3
 //   stripes    coherence >= 0.6
-//   hexagons   the larger psi6 of peaks or holes >= 0.69, with a / lambda in [0.8, 1.6]
-//              (triangular lattice of peaks or holes: a = 2 lambda / sqrt 3)
+//   hexagons   |skewness| >= 2 sqrt(6 / n_patches) (below) and the psi6 of the extrema on the
+//              tail side (peaks for skewness > 0, holes for < 0) >= 0.48, with a / lambda in
+//              [0.8, 1.6] (triangular lattice: a = 2 lambda / sqrt 3). Hexagons are resonant
+//              triads: three waves at 120 degrees whose quadratic coupling locks their phases,
+//              which skews the field; its isolated extrema (spots, or holes inside a honeycomb of
+//              ridges) are the tail and the lattice. A Gaussian field (a random superposition of
+//              waves on the ring: extrema nearly as ordered, psi6 ~0.5) is not skewed.
 //   squares    the larger psi4 of peaks or holes >= 0.72, with a / lambda in [0.7, 1.4] (a = lambda)
 //              (when both lattices pass, the one further above its threshold, relative to 1;
 //              a lattice of peaks or holes needs at least 7 of them: a point and its neighbours)
@@ -76,7 +86,7 @@ struct PatternOptions {
   double snr_min = 3.0;            // flat below
   double coherence_min = 0.6;      // stripes above
   double psi4_min = 0.72;          // (0.44 + 1) / 2
-  double psi6_min = 0.69;          // (0.38 + 1) / 2
+  double psi6_min = 0.48;          // the bond-angle disorder of psi4_min: 0.72^(36/16)
   double cell_fraction_min = 0.5;  // cellular above
   double ring_halfwidth = 1.5;     // half-width of the k* ring for psi2/4/6, in radial bins dk
   double band_halfwidth = 0.3;     // half-width of the band for the pattern variance, in k*

@@ -138,10 +138,10 @@ TEST(PatternDomains, LocalOrderSurvivesDomains) {
   };
   const PatternInfo sq = label(frame(L, halves(squares(k), squares(k, kPi / 4)), 0.5, 4.5, 5));
   EXPECT_EQ(sq.type, PatternType::Squares) << why(sq);
-  EXPECT_LT(sq.psi4, 0.72);  // the global measure would not have said squares
+  EXPECT_LT(sq.psi4, osc::analysis::PatternOptions{}.psi4_min);  // the global measure would not have said squares
   const PatternInfo hx = label(frame(L, halves(hexagons(k, 0, -1), hexagons(k, kPi / 6, -1)), 0.5, 4.5, 6));
   EXPECT_EQ(hx.type, PatternType::Hexagons) << why(hx);
-  EXPECT_LT(hx.psi6, 0.69);
+  EXPECT_LT(hx.psi6, osc::analysis::PatternOptions{}.psi6_min);
   const PatternInfo st = label(frame(L, halves(stripes(k), stripes(k, kPi / 3)), 0.5, 4.5, 7));
   EXPECT_EQ(st.type, PatternType::Stripes) << why(st);
 }
@@ -231,6 +231,39 @@ TEST(PatternCellsAndDisorder, CellularIsNotDisordered) {
   };
   const PatternInfo rg = label(frame(L, ring, 0.3, 4.5, 16));
   EXPECT_EQ(rg.type, PatternType::Disordered) << why(rg);
+  // A Gaussian field: not skewed (what keeps its extrema, nearly as ordered as distorted
+  // hexagons, from being called hexagons; pattern.hpp).
+  EXPECT_LT(std::abs(rg.skewness), rg.skewness_min) << why(rg);
+}
+
+// Distorted hexagons (the spot phase of the f/2 hexagons of tests/data/hex100-walls.toml, a
+// 100-sigma box with sidewalls): bright spots on a triangular lattice (a = 2 lambda / sqrt 3)
+// (Gaussian, 0.16 a wide) displaced at random by 0.10 a rms; their psi6 lies below halfway (0.69)
+// but within the squares threshold's distortion (pattern.hpp): hexagons. The same spots at Poisson
+// positions are not.
+TEST(PatternDistortedHexagons, WithinTheSquaresDistortion) {
+  const double L = 100, lam = 21.5, a = 2 * lam / std::sqrt(3.0);
+  std::mt19937 rng(21);
+  std::normal_distribution<double> shift(0, 0.10 * a);
+  std::uniform_real_distribution<double> u(0, L);
+  std::vector<std::pair<double, double>> lattice, poisson;
+  for (int j = -1; j * a * std::sqrt(3.0) / 2 < L + a; ++j)
+    for (int i = -1; i * a < L + a; ++i)
+      lattice.push_back({i * a + (j % 2) * a / 2 + shift(rng), j * a * std::sqrt(3.0) / 2 + shift(rng)});
+  for (std::size_t i = 0; i < lattice.size(); ++i) poisson.push_back({u(rng), u(rng)});
+  auto spots = [=](const std::vector<std::pair<double, double>>& at) {
+    return Shape([=](double x, double y) {
+      double s = 0;
+      for (auto [px, py] : at) s += std::exp(-((x - px) * (x - px) + (y - py) * (y - py)) / (2 * 0.16 * a * 0.16 * a));
+      return 1.5 * s - 0.5;
+    });
+  };
+  const Walls xy{true, true};
+  const PatternInfo hx = label(frame(L, spots(lattice), 0.5, 6.0, 22), xy);
+  EXPECT_EQ(hx.type, PatternType::Hexagons) << why(hx);
+  EXPECT_LT(hx.peaks.psi6, 0.69) << why(hx);  // halfway in psi6 would not have said hexagons
+  const PatternInfo rnd = label(frame(L, spots(poisson), 0.5, 6.0, 23), xy);
+  EXPECT_NE(rnd.type, PatternType::Hexagons) << why(rnd);
 }
 
 // Reference values of the bond order quoted in pattern.hpp: Poisson points give psi4 ~ 0.44 and
