@@ -166,6 +166,42 @@ PowerSpectrum power_spectrum(std::span<const double> field, const Grid2D& grid) 
   return p;
 }
 
+std::vector<double> band_pass(std::span<const double> field, const Grid2D& grid, double k_lo, double k_hi) {
+  HalfSpectrum h = r2c(field, grid);
+  for (int my = 0; my < grid.ny; ++my)
+    for (int mx = 0; mx < h.nkx; ++mx) {
+      const double kx = kTwoPi * mx / grid.Lx(), ky = kTwoPi * signed_index(my, grid.ny) / grid.Ly();
+      const double k = std::hypot(kx, ky);
+      if (!(k >= k_lo && k <= k_hi)) h.c[static_cast<std::size_t>(my) * h.nkx + mx] = 0;
+    }
+  const std::size_t nin = static_cast<std::size_t>(h.nkx) * static_cast<std::size_t>(grid.ny);
+  fftw_complex* in = fftw_alloc_complex(nin);
+  double* out = fftw_alloc_real(grid.size());
+  if (!in || !out) {
+    fftw_free(in);
+    fftw_free(out);
+    throw std::bad_alloc();
+  }
+  fftw_plan plan;
+  {
+    std::lock_guard lock(fftw_planner_mutex());
+    plan = grid.ny == 1 ? fftw_plan_dft_c2r_1d(grid.nx, in, out, FFTW_ESTIMATE)
+                        : fftw_plan_dft_c2r_2d(grid.ny, grid.nx, in, out, FFTW_ESTIMATE);
+  }
+  for (std::size_t i = 0; i < nin; ++i) in[i][0] = h.c[i].real(), in[i][1] = h.c[i].imag();
+  fftw_execute(plan);  // c2r: unnormalised, destroys `in`
+  const double N = static_cast<double>(grid.size());
+  std::vector<double> b(out, out + grid.size());
+  for (double& v : b) v /= N;
+  {
+    std::lock_guard lock(fftw_planner_mutex());
+    fftw_destroy_plan(plan);
+  }
+  fftw_free(in);
+  fftw_free(out);
+  return b;
+}
+
 double radial_bin_width(const Grid2D& g) {
   double L = 0;
   if (g.nx > 1) L = std::max(L, g.Lx());

@@ -63,6 +63,10 @@ struct PowerSpectrum {
 PowerSpectrum power_spectrum(std::span<const double> field, const Grid2D& grid);
 inline PowerSpectrum power_spectrum(const Field2D& f) { return power_spectrum(f.data, f.grid); }
 
+// The field band-passed to the modes with k_lo <= |k| <= k_hi [1/sigma] (periodic; the others,
+// the mean included, set to zero): the inverse FFT of the kept modes, on the same grid.
+std::vector<double> band_pass(std::span<const double> field, const Grid2D& grid, double k_lo, double k_hi);
+
 // Azimuthal average S(k) of a power spectrum: bin b holds the modes with round(|k| / dk) = b,
 // i.e. |k| in [(b - 1/2) dk, (b + 1/2) dk), and S[b] is the mean P over them (count[b] modes).
 // dk = 2 pi / L for the longest box side L among the directions with more than one cell

@@ -29,6 +29,30 @@ double tukey(double u, double taper) {  // u in (0, 1): position / side
 constexpr double kTaper = 0.1;
 constexpr int kLatticePoints = 7;  // a lattice label needs a point and its 6 neighbours
 
+// int_0^R rho(r)^3 2 pi r dr for the isotropic Gaussian field of the radial spectrum s restricted
+// to |k - k*| <= h k*: rho(r) = sum_b S_b n_b J0(k_b r) / sum_b S_b n_b (pattern.cpp, triads).
+// 0.0608 lambda^2 for a flat band [0.7, 1.3] k*.
+double rho_cubed_integral(const RadialSpectrum& s, double k_star, double h, double R) {
+  std::vector<std::pair<double, double>> bins;  // (k_b, weight)
+  double wsum = 0;
+  for (std::size_t b = 1; b < s.S.size(); ++b) {
+    const double k = s.k(static_cast<int>(b));
+    if (std::abs(k - k_star) > h * k_star || s.count[b] == 0) continue;
+    bins.push_back({k, s.S[b] * s.count[b]});
+    wsum += s.S[b] * s.count[b];
+  }
+  if (!(wsum > 0) || !(k_star > 0)) return kNaN;
+  const double dr = 2 * kPi / k_star / 40;
+  double I = 0;
+  for (double r = 0.5 * dr; r < R; r += dr) {
+    double rho = 0;
+    for (const auto& [k, wb] : bins) rho += wb * std::cyl_bessel_j(0.0, k * r);
+    rho /= wsum;
+    I += rho * rho * rho * 2 * kPi * r * dr;
+  }
+  return I;
+}
+
 // Excess over a threshold, relative to the distance from the threshold to 1 (NaN -> -inf).
 double excess(double x, double xmin) {
   return std::isnan(x) ? -std::numeric_limits<double>::infinity() : (x - xmin) / (1 - xmin);
@@ -244,6 +268,29 @@ PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, 
   if (walls.y) interior *= std::max(0.0, 1 - 2 * margin / grid.Ly());
   info.skewness_min = 2 * std::sqrt(6 / std::max(interior / (0.25 * lam * lam), 1.0));
 
+  // Triads: the skewness of the windowed field band-passed to the pattern's band (|k - k*| <=
+  // 0.3 k*), over the cells the window leaves whole, against a Gaussian field's with the same
+  // radial spectrum (the disordered pattern of that spectrum: random waves on the ring, random
+  // orientations and phases): over an area A, var(skewness) = (6 / A) int rho^3 d^2r with
+  // rho(r) = sum_b S_b n_b J0(k_b r) / sum_b S_b n_b over the band's radial bins (the band's
+  // int rho d^2r = 0), integrated out to half the shorter side.
+  {
+    const std::vector<double> b = band_pass(dev, grid, (1 - opt.band_halfwidth) * info.k_star,
+                                            (1 + opt.band_halfwidth) * info.k_star);
+    double n = 0, s1 = 0, s2 = 0, s3 = 0;
+    for (std::size_t i = 0; i < b.size(); ++i)
+      if (w[i] == 1.0) n += 1, s1 += b[i];
+    const double m = n > 0 ? s1 / n : 0.0;
+    for (std::size_t i = 0; i < b.size(); ++i)
+      if (w[i] == 1.0) s2 += (b[i] - m) * (b[i] - m), s3 += (b[i] - m) * (b[i] - m) * (b[i] - m);
+    info.triad_skewness = s2 > 0 ? (s3 / n) / std::pow(s2 / n, 1.5) : 0.0;
+    const double area = n * grid.dx * grid.dy;
+    info.triad_skewness_min = area > 0 ? 2 * std::sqrt(6 * rho_cubed_integral(s, info.k_star, opt.band_halfwidth,
+                                                                               0.5 * std::min(grid.Lx(), grid.Ly())) /
+                                                        area)
+                                       : kNaN;
+  }
+
   if (info.coherence >= opt.coherence_min)
     return decide(PatternType::Stripes, std::min(0.5 + 0.5 * excess(info.coherence, opt.coherence_min), patterned),
                   fmt::format("coherence {:.2f} >= {:.2f}", info.coherence, opt.coherence_min));
@@ -255,12 +302,13 @@ PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, 
     const char* of = "";
   };
   // Hexagons are the pattern of resonant triads (three waves at 120 degrees whose quadratic
-  // coupling fixes their phases): the field is skewed (|skewness| >= skewness_min, beyond a
-  // Gaussian field's, such as a random superposition of waves on the ring, whose extrema are
-  // nearly as ordered), and the lattice is the isolated extrema on the tail side of its
-  // distribution (bright spots: skewness > 0; holes inside a honeycomb of ridges: < 0); the
-  // other side is the honeycomb's vertices. Squares are symmetric: either side.
-  const bool triads = std::abs(info.skewness) >= info.skewness_min, tail_peaks = info.skewness >= 0;
+  // coupling locks their phases): the band-passed field is skewed beyond a Gaussian field's (a
+  // random superposition of waves on the ring, whose extrema are nearly as ordered; squares and
+  // stripes have no triads on the ring), and the lattice is the isolated extrema on the tail
+  // side (bright spots: triad skewness > 0; holes inside a honeycomb of ridges: < 0); the other
+  // side is the honeycomb's vertices. Squares are symmetric: either side.
+  const bool triads = std::abs(info.triad_skewness) >= info.triad_skewness_min;
+  const bool tail_peaks = info.triad_skewness >= 0;
   auto best = [&](int m, double psi_min, double lo, double hi) {
     Lattice L;
     for (const auto& [ex, of] : {std::pair{&info.peaks, "peaks"}, std::pair{&info.holes, "holes"}}) {
@@ -275,9 +323,10 @@ PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, 
     return L;
   };
   const Lattice hex = best(6, opt.psi6_min, 0.8, 1.6), sq = best(4, opt.psi4_min, 0.7, 1.4);
-  if (hex.e >= 0 && hex.e >= sq.e)
+  if (hex.e >= 0)  // a triad-skewed field is no square pattern, whatever lattice its other side fits
     return decide(PatternType::Hexagons, std::min(0.5 + 0.5 * hex.e, patterned),
-                  fmt::format("psi6 of {} {:.2f} >= {:.2f}", hex.of, hex.psi, opt.psi6_min));
+                  fmt::format("psi6 of {} {:.2f} >= {:.2f}, triad skewness {:.2f} beyond {:.2f}", hex.of, hex.psi,
+                              opt.psi6_min, info.triad_skewness, info.triad_skewness_min));
   if (sq.e >= 0)
     return decide(PatternType::Squares, std::min(0.5 + 0.5 * sq.e, patterned),
                   fmt::format("psi4 of {} {:.2f} >= {:.2f}", sq.of, sq.psi, opt.psi4_min));

@@ -31,6 +31,8 @@
 //     nearest-neighbour distance a; the coherence of the orientation field (window lambda / 2);
 //     the cells (local_order.hpp: the cores on the side opposite the distribution's tail, of area
 //     (lambda/4)^2 ... 2 lambda^2) and the skewness of the smoothed field.
+//  4. Triads: the skewness of the windowed field band-passed to |k - k*| <= 0.3 k* (hexagons,
+//     below).
 //
 // Decision (first match wins). The squares threshold is halfway between the psi4 of points
 // without order (Poisson points: psi4 0.44, psi6 0.38, local_order.hpp) and a perfect lattice
@@ -42,16 +44,22 @@
 // an isotropic field's (~0.2) and stripes' (1).
 //   flat       snr < 3
 //   stripes    coherence >= 0.6
-//   hexagons   |skewness| >= 2 sqrt(6 / n_patches) (below) and the psi6 of the extrema on the
-//              tail side (peaks for skewness > 0, holes for < 0) >= 0.48, with a / lambda in
-//              [0.8, 1.6] (triangular lattice: a = 2 lambda / sqrt 3). Hexagons are resonant
-//              triads: three waves at 120 degrees whose quadratic coupling locks their phases,
-//              which skews the field; its isolated extrema (spots, or holes inside a honeycomb of
-//              ridges) are the tail and the lattice. A Gaussian field (a random superposition of
-//              waves on the ring: extrema nearly as ordered, psi6 ~0.5) is not skewed.
+//   hexagons   significant triads, |triad_skewness| >= triad_skewness_min, and the psi6 of the
+//              extrema on the tail side (peaks for triad_skewness > 0, holes for < 0) >= 0.48,
+//              with a / lambda in [0.8, 1.6] (triangular lattice: a = 2 lambda / sqrt 3).
+//              Hexagons are resonant triads: three waves at 120 degrees whose quadratic coupling
+//              locks their phases, which skews the field band-passed to the pattern's band
+//              (|k - k*| <= 0.3 k*; squares and stripes have no triads on the ring, a Gaussian
+//              field such as random waves on the ring, whose extrema are nearly as ordered, psi6
+//              ~0.5, none on average). triad_skewness_min = 2 standard errors of a Gaussian
+//              field's with the frame's radial spectrum in the band: 2 sqrt(6 I / A), I = int
+//              rho^3 d^2r (rho(r) = sum_b S_b n_b J0(k_b r) / sum_b S_b n_b; 0.061 lambda^2 for a
+//              flat band), A the area the window leaves whole. The isolated extrema (spots, or
+//              holes inside a honeycomb of ridges) are the tail and the lattice; the other side
+//              is the honeycomb's vertices. A hexagonal lattice wins over a square one (a
+//              triad-skewed field is no square pattern).
 //   squares    the larger psi4 of peaks or holes >= 0.72, with a / lambda in [0.7, 1.4] (a = lambda)
-//              (when both lattices pass, the one further above its threshold, relative to 1;
-//              a lattice of peaks or holes needs at least 7 of them: a point and its neighbours)
+//              (a lattice of peaks or holes needs at least 7 of them: a point and its neighbours)
 //   cellular   at least 4 cells, cell_fraction >= 0.5, and |skewness| >= 2 sqrt(6 / n_patches)
 //              (twice the standard error of the skewness of a Gaussian field sampled at
 //              n_patches = area / (lambda / 2)^2 independent patches: a thin network, not the
@@ -137,6 +145,8 @@ struct PatternInfo {
   int cells = 0;
   double cell_fraction = 0;
   double skewness = 0, skewness_min = 0;  // of the smoothed field; 2 sqrt(6 / n_patches)
+  double triad_skewness = 0;      // of the field band-passed to |k - k*| <= 0.3 k* (resonant triads)
+  double triad_skewness_min = 0;  // 2 standard errors of a Gaussian field's: 2 sqrt(6 x 0.0608 lambda^2 / A)
 };
 
 PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, const PatternOptions& options = {});

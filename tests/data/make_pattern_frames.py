@@ -4,19 +4,23 @@ runs, each labelled by eye, stored as tests/data/pattern_frames.h5 (float32, gzi
 the labels in tests/data/pattern_frames.png.
 
 Sources: the strobed snapshots of the paper's runs (paper/results/*/digest.h5,
-snapshots/column_density) and a new small run at the hexagon conditions with sidewalls
-(tests/data/hex60-walls.toml: Gamma = 4.0, f* = 0.38, e0 = 0.7, beta0 = 0.35, mu = 0.5,
-H = 5.4 sigma, 60 x 60 sigma, walls = "xy", strobed every cycle; its results.h5 given with
---hex). Left out: exact duplicates (every Fig. 3 continuation starts from the same frame) and the
-Fig. 4 frames whose wavelength is more than a third of the box (two wavelengths across: no
+snapshots/column_density) and two new runs at the hexagon conditions with sidewalls (Gamma =
+4.0, f* = 0.38, e0 = 0.7, beta0 = 0.35, mu = 0.5, H = 5.4 sigma, walls = "xy", strobed every
+cycle): tests/data/hex60-walls.toml (60 x 60 sigma, 37 cycles) and tests/data/hex100-walls.toml
+(the issue's run: 60,000 grains in 100 x 100 sigma, 40 cycles; 831 s on one core, 3.0e8
+collisions). Left out: exact duplicates (every Fig. 3 continuation starts from the same frame) and
+the Fig. 4 frames whose wavelength is more than a third of the box (two wavelengths across: no
 lattice can be judged).
 
-    /usr/bin/python3 tests/data/make_pattern_frames.py --hex RUN/results.h5 [--binary build/oscillon]
+    /usr/bin/python3 tests/data/make_pattern_frames.py [--run hex100-walls=RUN/results.h5]
+        [--run hex60-walls=RUN2/results.h5] [--binary build/oscillon]
 
-Each frame is the dataset frames/NNN ((ny, nx), grains per cell) with attributes source, cycle,
-Lx, Ly, walls and label (the judgement below). The figure shows the judgement and what
-`oscillon classify` says (with its confidence); the C++ test (tests/unit/test_output_pattern_realset.cpp)
-asserts how often they agree (the issue asked for 90%; see the test for what is reached).
+where RUN is `oscillon run tests/data/hex100-walls.toml -o RUN`; a new run not given has its
+frames carried over from the current tests/data/pattern_frames.h5 (so the set regenerates without
+rerunning them). Each frame is the dataset frames/NNN ((ny, nx), grains per cell) with attributes
+source, cycle, Lx, Ly, walls and label (the judgement below). The figure shows the judgement and
+what `oscillon classify` says (with its confidence); the C++ test
+(tests/unit/test_output_pattern_realset.cpp) asserts how often they agree.
 """
 import argparse, csv, io, json, os, subprocess, sys, tempfile
 import h5py
@@ -53,7 +57,13 @@ LABELS = {
     "fig4-c": {40: "cellular", 80: "stripes", 120: "stripes", 180: "cellular", 218: "cellular"},
     # f/2 hexagons: a triangular lattice of holes (even cycles) and of peaks (odd cycles)
     "hex60-walls": {33: "hexagons", 34: "hexagons", 35: "hexagons", 36: "hexagons"},
+    # The same, 100 x 100 sigma, settled (cycles 28-39 of 40): a hexagonal array of holes inside a
+    # honeycomb of ridges (even cycles) and of bright spots (odd cycles), distorted, a few defects.
+    "hex100-walls": {c: "hexagons" for c in range(28, 40)},
 }
+
+# The new runs (tests/data/NAME.toml): box Lx, Ly [sigma] and walls.
+NEW_RUNS = {"hex60-walls": (60.0, 60.0, "xy"), "hex100-walls": (100.0, 100.0, "xy")}
 
 
 def walls_of(digest: dict) -> str:
@@ -63,16 +73,33 @@ def walls_of(digest: dict) -> str:
     return "none"
 
 
-def frames(hex_results: str):
+def stored_frames(path: str) -> dict:
+    """(source, cycle) -> frame of an existing set (to carry a new run's frames over)."""
+    if not os.path.exists(path):
+        return {}
+    with h5py.File(path, "r") as f:
+        return {(ds.attrs["source"], int(ds.attrs["cycle"])): ds[()] for ds in f["frames"].values()}
+
+
+def frames(run_results: dict, stored: dict):
     """(source, cycle, Lx, Ly, walls, frame) of every labelled frame, duplicates left out."""
     seen = []
     for run, cycles in LABELS.items():
-        if run == "hex60-walls":
-            f = h5py.File(hex_results, "r")
-            cyc = f["strobe/cycle"][()].astype(int)
-            cd = f["strobe/column_density"][()]
+        if run in NEW_RUNS:
+            Lx, Ly, walls = NEW_RUNS[run]
+            if run in run_results:
+                with h5py.File(run_results[run], "r") as f:
+                    cyc = list(f["strobe/cycle"][()].astype(int))
+                    cd = f["strobe/column_density"][()]
+                got = {c: cd[cyc.index(c)] for c in cycles}
+            else:
+                missing = [c for c in cycles if (run, c) not in stored]
+                if missing:
+                    raise SystemExit(f"{run}: cycles {missing} are not in the stored set; give --run "
+                                     f"{run}=RUN/results.h5 (oscillon run tests/data/{run}.toml -o RUN)")
+                got = {c: stored[(run, c)] for c in cycles}
             for c in cycles:
-                yield run, c, 60.0, 60.0, "xy", cd[list(cyc).index(c)]
+                yield run, c, Lx, Ly, walls, np.asarray(got[c], np.float32)
             continue
         d = os.path.join(ROOT, "paper", "results", run)
         dg = json.load(open(os.path.join(d, "digest.json")))
@@ -95,17 +122,24 @@ def classify(binary: str, path: str, name: str, Lx: float, Ly: float, walls: str
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--hex", required=True, help="results.h5 of the hex60-walls run")
+    ap.add_argument("--run", action="append", default=[], metavar="NAME=RESULTS.h5",
+                    help="results.h5 of the run of tests/data/NAME.toml (one of " + ", ".join(NEW_RUNS) +
+                    "); a run not given has its frames carried over from the current set")
     ap.add_argument("--binary", default=os.path.join(ROOT, "build", "oscillon"))
     ap.add_argument("--out", default=os.path.join(ROOT, "tests", "data"))
     a = ap.parse_args()
     h5 = os.path.join(a.out, "pattern_frames.h5")
     tmp = h5 + ".tmp"
+    runs = dict(r.split("=", 1) for r in a.run)
+    unknown = set(runs) - set(NEW_RUNS)
+    if unknown:
+        raise SystemExit(f"--run {sorted(unknown)}: not one of {', '.join(NEW_RUNS)}")
+    stored = stored_frames(h5)
     rows = []
     with h5py.File(tmp, "w") as f:
         f.attrs["description"] = ("real column-density frames (grains per cell, row = y) labelled by eye; "
                                   "tests/data/make_pattern_frames.py")
-        for k, (run, c, Lx, Ly, walls, fr) in enumerate(frames(a.hex)):
+        for k, (run, c, Lx, Ly, walls, fr) in enumerate(frames(runs, stored)):
             ds = f.create_dataset(f"frames/{k:03d}", data=np.asarray(fr, np.float32), compression="gzip",
                                   compression_opts=9, shuffle=True)
             for key, v in (("source", run), ("cycle", c), ("Lx", Lx), ("Ly", Ly), ("walls", walls),

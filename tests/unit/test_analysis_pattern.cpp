@@ -4,6 +4,8 @@
 // cells and disorder. The real-layer test set is tests/unit/test_output_pattern_realset.cpp.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -60,7 +62,8 @@ double kfit(double L, int m) { return 2 * kPi * m / L; }
 
 std::string why(const PatternInfo& p) {
   return p.label + " (" + p.reason + "; snr " + std::to_string(p.snr) + ", lambda " + std::to_string(p.wavelength) +
-         ", coherence " + std::to_string(p.coherence) + ")";
+         ", coherence " + std::to_string(p.coherence) + ", triad skewness " + std::to_string(p.triad_skewness) +
+         " vs " + std::to_string(p.triad_skewness_min) + ")";
 }
 
 // Clean frames, periodic box, patterns commensurate with it: every one labelled right, with the
@@ -220,20 +223,33 @@ TEST(PatternCellsAndDisorder, CellularIsNotDisordered) {
   };
   const PatternInfo sp = label(frame(L, spots, 1.0, 4.5, 15));
   EXPECT_EQ(sp.type, PatternType::Disordered) << why(sp);
-  std::vector<double> theta, phase;
-  std::uniform_real_distribution<double> a(0, 2 * kPi);
-  for (int i = 0; i < 40; ++i) theta.push_back(a(rng)), phase.push_back(a(rng));
-  const Shape ring = [=](double x, double y) {
-    double s = 0;
-    for (std::size_t i = 0; i < theta.size(); ++i)
-      s += std::cos(2 * kPi / lam * (x * std::cos(theta[i]) + y * std::sin(theta[i])) + phase[i]);
-    return s / std::sqrt(theta.size() / 2.0);
-  };
-  const PatternInfo rg = label(frame(L, ring, 0.3, 4.5, 16));
-  EXPECT_EQ(rg.type, PatternType::Disordered) << why(rg);
-  // A Gaussian field: not skewed (what keeps its extrema, nearly as ordered as distorted
-  // hexagons, from being called hexagons; pattern.hpp).
-  EXPECT_LT(std::abs(rg.skewness), rg.skewness_min) << why(rg);
+  // Random band-limited fields (40 waves of random orientation and phase on the ring): a
+  // Gaussian field, disordered. Their extrema are nearly as ordered as distorted hexagons' (psi6
+  // ~0.45-0.5); what keeps them from hexagons is the triad test, at two standard errors of a
+  // Gaussian field's triad skewness (pattern.hpp), so about 1 in 20 passes it by chance, and
+  // about half of those have psi6 >= 0.48 too: of 20 fields at most 2 hexagons (expected 0.5;
+  // P(>= 3) ~ 1%), and the triad skewness beyond its bound in at most 3 (expected 1).
+  int hexagons = 0, skewed = 0, disordered = 0;
+  for (unsigned field = 0; field < 20; ++field) {
+    std::vector<double> theta, phase;
+    std::uniform_real_distribution<double> a(0, 2 * kPi);
+    for (int i = 0; i < 40; ++i) theta.push_back(a(rng)), phase.push_back(a(rng));
+    const Shape ring = [=](double x, double y) {
+      double s = 0;
+      for (std::size_t i = 0; i < theta.size(); ++i)
+        s += std::cos(2 * kPi / lam * (x * std::cos(theta[i]) + y * std::sin(theta[i])) + phase[i]);
+      return s / std::sqrt(theta.size() / 2.0);
+    };
+    const PatternInfo rg = label(frame(L, ring, 0.3, 4.5, 16 + field));
+    hexagons += rg.type == PatternType::Hexagons;
+    disordered += rg.type == PatternType::Disordered;
+    skewed += std::abs(rg.triad_skewness) >= rg.triad_skewness_min;
+  }
+  std::printf("  20 random ring fields: %d disordered, %d hexagons, %d with significant triad skewness\n",
+              disordered, hexagons, skewed);
+  EXPECT_LE(hexagons, 2);
+  EXPECT_LE(skewed, 3);
+  EXPECT_GE(disordered, 17);
 }
 
 // Distorted hexagons (the spot phase of the f/2 hexagons of tests/data/hex100-walls.toml, a
