@@ -1,7 +1,9 @@
 // Fourier analysis: dominant mode amplitude / wavelength / phase normalisation, the power
-// spectrum (Parseval) and the PatternAmplitude accumulator (paper Sec. IV A, Fig. 1).
+// spectrum (Parseval), band_pass (exact on periodic waves) and the PatternAmplitude accumulator
+// (paper Sec. IV A, Fig. 1).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -151,6 +153,28 @@ TEST(AnalysisFourier, PatternAmplitudeAccumulator) {
 TEST(AnalysisFourier, RejectsMismatchedField) {
   const std::vector<double> v(10, 1.0);
   EXPECT_THROW(osc::analysis::dominant_mode(v, Grid2D{4, 3, 1.0, 1.0}), std::invalid_argument);
+}
+
+// band_pass keeps exactly the modes in the band: a mean, a wave of wavelength 25 along x, one of
+// wavelength 10 at 45 degrees (both periodic in the 100 x 50 box), band-passed to 2 pi / 25 +- 10%,
+// leave the first wave alone (to rounding); the band [0, big) without k = 0 is the field less its mean.
+TEST(AnalysisFourier, BandPassKeepsTheBand) {
+  const Grid2D g{100, 50, 1.0, 1.0};
+  const double k1 = 2 * kPi / 25, k2 = 2 * kPi * std::sqrt(2.0) / 10;  // |k| of the two waves
+  auto wave1 = [&](double x, double) { return 0.8 * std::cos(k1 * x + 0.3); };
+  auto wave2 = [&](double x, double y) { return 0.5 * std::cos(2 * kPi * (x / 10 + y / 10)); };
+  const Field2D f = sample(g, [&](double x, double y) { return 4 + wave1(x, y) + wave2(x, y); });
+  const std::vector<double> b = osc::analysis::band_pass(f.data, g, 0.9 * k1, 1.1 * k1);
+  ASSERT_EQ(b.size(), g.size());
+  double err = 0;
+  for (int iy = 0; iy < g.ny; ++iy)
+    for (int ix = 0; ix < g.nx; ++ix) err = std::max(err, std::abs(b[g.index(ix, iy)] - wave1(g.x(ix), g.y(iy))));
+  EXPECT_LT(err, 1e-12);
+  EXPECT_GT(k2, 1.1 * k1);
+  const std::vector<double> all = osc::analysis::band_pass(f.data, g, 1e-9, 1e9);
+  for (int iy = 0; iy < g.ny; ++iy)
+    for (int ix = 0; ix < g.nx; ++ix)
+      EXPECT_NEAR(all[g.index(ix, iy)], f.at(ix, iy) - 4, 1e-12);
 }
 
 }  // namespace
