@@ -62,6 +62,15 @@ LABELS = {
     "hex100-walls": {c: "hexagons" for c in range(28, 40)},
 }
 
+# A second look (issue 18's second session, on larger pictures with the classifier's numbers)
+# that doubts the judgement above; the judgement is kept (the test counts it), the doubt is shown
+# on the contact sheet in blue.
+SECOND_LOOK = {
+    ("fig4-c-e03", 40): "2nd look: disordered? (ridge pieces and spots; no closed cells)",
+    ("fig4-c-e03", 58): "2nd look: stripes? (long dark lanes, ridges mostly parallel)",
+    ("fig4-c", 180): "2nd look: stripes? (dark lanes between parallel ridges)",
+}
+
 # The new runs (tests/data/NAME.toml): box Lx, Ly [sigma] and walls.
 NEW_RUNS = {"hex60-walls": (60.0, 60.0, "xy"), "hex100-walls": (100.0, 100.0, "xy")}
 
@@ -179,9 +188,12 @@ def sheet(rows, got, agree, path):
         ax.set_title(f"#{k} {run} c{c}{' walls' if walls != 'none' else ''}\njudged {lab}\n"
                      f"classifier {g['label']} {float(g['confidence']):.2f}", fontsize=5.5,
                      color="k" if ok else "C3")
+        if (run, c) in SECOND_LOOK:
+            ax.text(0.5, -0.16, SECOND_LOOK[(run, c)].replace(" (", "\n("), transform=ax.transAxes,
+                    ha="center", va="top", fontsize=5, color="C0")
     fig.suptitle(f"Real column-density frames (x, y in σ; grey: grains per 1σ cell), labelled by eye "
                  f"(judged) and by oscillon classify (label, confidence): {agree} of {len(rows)} agree; "
-                 f"red: they differ", fontsize=10)
+                 f"red: they differ; blue: a second look doubts the judgement (kept)", fontsize=10)
     fig.subplots_adjust(left=0.02, right=0.93, top=1 - 0.9 / fig.get_figheight(), bottom=0.01, hspace=0.75,
                         wspace=0.25)
     fig.colorbar(im, cax=fig.add_axes([0.95, 0.35, 0.012, 0.3]), label="grains per cell")
