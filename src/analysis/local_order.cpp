@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <iterator>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -15,7 +16,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kShell = 1.3;      // first neighbour shell: within 1.3 x the nearest distance
-constexpr double kCoreLevel = 0.5;  // cell cores: beyond 0.5 std on the cells' side
+// The levels of the cells' side, as the fraction of the layer's area beyond them (local_order.hpp).
+constexpr double kCellLevels[] = {0.25, 0.30, 0.35, 0.40, 0.45};
+constexpr double kSpotLevels[] = {0.10, 0.15, 0.20};
 
 // One-dimensional Gaussian convolution of n samples (stride apart from `first`), periodic or cut
 // and renormalised at the ends.
@@ -199,6 +202,85 @@ double orientation_coherence(const std::vector<double>& g, const Grid2D& grid, d
   return den > 0 ? num / den : kNaN;
 }
 
+std::vector<Component> components(const std::vector<char>& mask, const Grid2D& grid, const Walls& walls) {
+  if (mask.size() != grid.size()) throw std::invalid_argument("components: mask size does not match its grid");
+  const std::size_t n = mask.size();
+  const int nx = grid.nx, ny = grid.ny;
+  std::vector<char> seen(n, 0);
+  std::vector<int> ux(n), uy(n);  // unwrapped position of each visited cell [cells]
+  std::vector<std::size_t> stack;
+  std::vector<Component> out;
+  for (std::size_t start = 0; start < n; ++start) {
+    if (seen[start] || !mask[start]) continue;
+    Component c;
+    bool lo_x = false, hi_x = false, lo_y = false, hi_y = false;
+    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    seen[start] = 1;
+    ux[start] = static_cast<int>(start % static_cast<std::size_t>(nx));
+    uy[start] = static_cast<int>(start / static_cast<std::size_t>(nx));
+    stack.assign(1, start);
+    while (!stack.empty()) {
+      const std::size_t k = stack.back();
+      stack.pop_back();
+      ++c.cells;
+      const int ix = static_cast<int>(k % static_cast<std::size_t>(nx));
+      const int iy = static_cast<int>(k / static_cast<std::size_t>(nx));
+      const double x = ux[k] * grid.dx, y = uy[k] * grid.dy;
+      sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y;
+      lo_x = lo_x || ix == 0, hi_x = hi_x || ix == nx - 1;
+      lo_y = lo_y || iy == 0, hi_y = hi_y || iy == ny - 1;
+      const int step[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+      for (const auto& d : step) {
+        int jx = ix + d[0], jy = iy + d[1];
+        if (jx < 0 || jx >= nx) {
+          if (walls.x) continue;
+          jx = (jx + nx) % nx;
+        }
+        if (jy < 0 || jy >= ny) {
+          if (walls.y) continue;
+          jy = (jy + ny) % ny;
+        }
+        const std::size_t j = grid.index(jx, jy);
+        if (!mask[j]) continue;
+        const int vx = ux[k] + d[0], vy = uy[k] + d[1];
+        if (seen[j]) {  // reached again with another unwrapped position: the component wraps
+          if (ux[j] != vx || uy[j] != vy) c.spans = true;
+          continue;
+        }
+        seen[j] = 1;
+        ux[j] = vx, uy[j] = vy;
+        stack.push_back(j);
+      }
+    }
+    c.spans = c.spans || (walls.x && lo_x && hi_x) || (walls.y && lo_y && hi_y);
+    c.at_wall = (walls.x && (lo_x || hi_x)) || (walls.y && (lo_y || hi_y));
+    const double m = static_cast<double>(c.cells);
+    c.area = m * grid.dx * grid.dy;
+    const double cxx = sxx / m - (sx / m) * (sx / m), cyy = syy / m - (sy / m) * (sy / m);
+    const double cxy = sxy / m - (sx / m) * (sy / m);
+    const double mid = 0.5 * (cxx + cyy), half = std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy);
+    c.elongation = mid + half > 0 ? 1 - std::sqrt(std::max(mid - half, 0.0) / (mid + half)) : 0.0;
+    out.push_back(c);
+  }
+  return out;
+}
+
+namespace {
+
+// The set {s > t} covering the fraction phi of the cells: t = the (1 - phi) quantile of s.
+std::vector<char> upper_set(const std::vector<double>& s, double phi) {
+  std::vector<double> v(s);
+  const auto q = static_cast<std::ptrdiff_t>(std::clamp((1 - phi) * static_cast<double>(v.size()), 0.0,
+                                                        static_cast<double>(v.size()) - 1));
+  std::nth_element(v.begin(), v.begin() + q, v.end());
+  const double t = v[static_cast<std::size_t>(q)];
+  std::vector<char> mask(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) mask[i] = s[i] > t;
+  return mask;
+}
+
+}  // namespace
+
 CellNetwork cell_network(const std::vector<double>& g, const Grid2D& grid, double min_cell_area, double max_cell_area,
                          const Walls& walls) {
   CellNetwork out;
@@ -209,51 +291,44 @@ CellNetwork cell_network(const std::vector<double>& g, const Grid2D& grid, doubl
   m2 /= static_cast<double>(n);
   m3 /= static_cast<double>(n);
   if (!(m2 > 0)) return out;
-  const double sd = std::sqrt(m2);
-  out.skewness = m3 / (m2 * sd);
-  const int side = out.skewness >= 0 ? -1 : +1;  // the cores: dark cells under bright ridges
-  auto in_core = [&](std::size_t k) { return side * (g[k] - m) > kCoreLevel * sd; };
-  std::vector<char> seen(n, 0);
-  const double cell_area = grid.dx * grid.dy;
-  double cores_area = 0, cells_area = 0;
-  std::vector<std::size_t> stack;
-  for (std::size_t start = 0; start < n; ++start) {
-    if (seen[start] || !in_core(start)) continue;
-    std::size_t size = 0;
-    stack.assign(1, start);
-    seen[start] = 1;
-    while (!stack.empty()) {
-      const std::size_t k = stack.back();
-      stack.pop_back();
-      ++size;
-      const int ix = static_cast<int>(k % static_cast<std::size_t>(grid.nx));
-      const int iy = static_cast<int>(k / static_cast<std::size_t>(grid.nx));
-      const int nb[4][2] = {{ix - 1, iy}, {ix + 1, iy}, {ix, iy - 1}, {ix, iy + 1}};
-      for (const auto& q : nb) {
-        int jx = q[0], jy = q[1];
-        if (jx < 0 || jx >= grid.nx) {
-          if (walls.x) continue;
-          jx = (jx + grid.nx) % grid.nx;
-        }
-        if (jy < 0 || jy >= grid.ny) {
-          if (walls.y) continue;
-          jy = (jy + grid.ny) % grid.ny;
-        }
-        const std::size_t j = grid.index(jx, jy);
-        if (seen[j] || !in_core(j)) continue;
-        seen[j] = 1;
-        stack.push_back(j);
-      }
+  out.skewness = m3 / (m2 * std::sqrt(m2));
+  const double side = out.skewness >= 0 ? -1.0 : 1.0;  // the cells: dark under bright ridges
+  std::vector<double> s(n);
+  for (std::size_t i = 0; i < n; ++i) s[i] = side * g[i];
+  std::vector<int> counts;
+  double fraction = 0;
+  for (double phi : kCellLevels) {
+    double cells_area = 0, decided = 0;
+    int cells = 0;
+    for (const Component& c : components(upper_set(s, phi), grid, walls)) {
+      if (c.at_wall && !c.spans) continue;  // cut by a wall: enclosed or not, unknown
+      decided += c.area;
+      if (!c.spans && c.area >= min_cell_area && c.area <= max_cell_area) ++cells, cells_area += c.area;
     }
-    const double area = static_cast<double>(size) * cell_area;
-    cores_area += area;
-    if (area >= min_cell_area && area <= max_cell_area) {
-      ++out.cells;
-      cells_area += area;
-    }
+    counts.push_back(cells);
+    fraction += decided > 0 ? cells_area / decided : 0.0;
   }
-  out.cell_fraction = cores_area > 0 ? cells_area / cores_area : 0.0;
+  std::sort(counts.begin(), counts.end());
+  out.cells = counts[counts.size() / 2];
+  out.cell_fraction = fraction / static_cast<double>(std::size(kCellLevels));
   return out;
+}
+
+double spot_elongation(const std::vector<double>& g, const Grid2D& grid, int sign, double min_area,
+                       const Walls& walls) {
+  std::vector<double> s(g);
+  if (sign < 0)
+    for (double& v : s) v = -v;
+  double sum = 0;
+  int levels = 0;
+  for (double phi : kSpotLevels) {
+    double e = 0;
+    int spots = 0;
+    for (const Component& c : components(upper_set(s, phi), grid, walls))
+      if (!c.at_wall && !c.spans && c.area >= min_area) e += c.elongation, ++spots;
+    if (spots > 0) sum += e / spots, ++levels;
+  }
+  return levels > 0 ? sum / levels : kNaN;
 }
 
 }  // namespace osc::analysis

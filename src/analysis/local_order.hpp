@@ -11,10 +11,11 @@
 //   * the orientation field's coherence (the structure tensor of the gradient averaged over one
 //     wavelength): 1 where the pattern is locally one-dimensional (stripes, of any orientation),
 //     0 where it is isotropic (squares, hexagons, cells);
-//   * the connected components of the low and high regions: isolated holes inside one
-//     connected network of ridges (cellular).
+//   * the connected components of the low and high regions over a range of levels: low regions
+//     enclosed by ridges (cellular), and the shape of spots.
 // All functions are pure. Walled axes: the field is not periodic there; smoothing renormalises
 // the Gaussian kernel at the walls, bonds do not cross them and points near them are left out.
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -71,17 +72,47 @@ BondOrder bond_order(const std::vector<Point2>& points, const Grid2D& grid, int 
 double orientation_coherence(const std::vector<double>& g, const Grid2D& grid, double window, double margin,
                              const Walls& walls);
 
-// Cells: a network of thin ridges around isolated cells (or, half a period later, its inverse:
-// isolated peaks inside a network of thin troughs). The side of the thin network is the tail of
-// the distribution of g (skewness > 0: bright ridges, the cells are dark). The cores of the
-// other side, g beyond mean -+ 0.5 std, are 4-connected components (periodic along periodic
-// axes); those of area in [min_cell_area, max_cell_area] are cells.
+// The 4-connected components of a mask (periodic along periodic axes). A component spans the
+// layer when it wraps around a periodic axis (it reaches a cell again with another unwrapped
+// position) or touches both walls of a walled axis; at_wall: it touches a wall. Its elongation
+// is 1 - sqrt(l_min / l_max) of the eigenvalues of its second-moment tensor (0 for a disc or any
+// shape of 3-fold or higher symmetry, -> 1 for a line).
+struct Component {
+  std::size_t cells = 0;
+  double area = 0;  // [sigma^2]
+  bool spans = false, at_wall = false;
+  double elongation = 0;
+};
+std::vector<Component> components(const std::vector<char>& mask, const Grid2D& grid, const Walls& walls);
+
+// Cells: low-density regions each enclosed by ridges (or, half a period later, its inverse: high
+// regions each enclosed by thin troughs). The ridges are the tail of the distribution of g (thin:
+// skewness > 0 means bright ridges, the cells are dark). Measured topologically over a range of
+// levels, not at one: the cells' side beyond the level that leaves it the fraction phi = 0.25,
+// 0.30, ..., 0.45 of the area, each set cut into its 4-connected components (components()). Below
+// phi = 1/2 (where the lower half of a symmetric random field percolates) the set of any field
+// falls apart into pieces unless a pattern holds it together: the lanes between stripes and the sea
+// around isolated spots span the layer; cells stay enclosed. At each level the cells are the
+// components that do not span, of area in [min_cell_area, max_cell_area]; the share of the
+// decidable area (components cut by a single wall left out: whether they close is unknown) they
+// cover is averaged over the levels (cell_fraction); cells = the median count over the levels.
+// A random field's pieces are cells too: what tells a network from it is the skewness (the
+// classifier asks for both, pattern.hpp).
 struct CellNetwork {
   double skewness = 0;       // of g
-  int cells = 0;             // cores of cell size
-  double cell_fraction = 0;  // their area / the area of all cores
+  int cells = 0;             // median over the levels
+  double cell_fraction = 0;  // mean over the levels of the cells' share of the set
 };
 CellNetwork cell_network(const std::vector<double>& g, const Grid2D& grid, double min_cell_area,
                          double max_cell_area, const Walls& walls);
+
+// The mean elongation (components()) of the spots of g's side `sign` (+1 maxima, -1 minima): the
+// components of that side beyond the levels leaving it 10%, 15% and 20% of the area, of area >=
+// min_area, neither spanning nor at a wall; averaged over the spots of each level, then over the
+// levels that have spots. NaN if none has. Hexagons' spots are round (6-fold symmetry: an
+// isotropic second moment); a Gaussian random field's are elongated (about 0.35 for a ring
+// spectrum, pattern.hpp), ridge pieces more so.
+double spot_elongation(const std::vector<double>& g, const Grid2D& grid, int sign, double min_area,
+                       const Walls& walls);
 
 }  // namespace osc::analysis

@@ -291,6 +291,9 @@ PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, 
                                        : kNaN;
   }
 
+  // The spots of the triads' tail side (the lattice of hexagons): their elongation.
+  info.spot_elongation = spot_elongation(g, grid, info.triad_skewness >= 0 ? +1 : -1, lam * lam / 32, walls);
+
   if (info.coherence >= opt.coherence_min)
     return decide(PatternType::Stripes, std::min(0.5 + 0.5 * excess(info.coherence, opt.coherence_min), patterned),
                   fmt::format("coherence {:.2f} >= {:.2f}", info.coherence, opt.coherence_min));
@@ -307,8 +310,9 @@ PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, 
   // stripes have no triads on the ring), and the lattice is the isolated extrema on the tail
   // side (bright spots: triad skewness > 0; holes inside a honeycomb of ridges: < 0); the other
   // side is the honeycomb's vertices. Squares are symmetric: either side.
-  const bool triads = std::abs(info.triad_skewness) >= info.triad_skewness_min;
   const bool tail_peaks = info.triad_skewness >= 0;
+  const bool round = !(info.spot_elongation > opt.spot_elongation_max);
+  const bool triads = std::abs(info.triad_skewness) >= info.triad_skewness_min && round;
   auto best = [&](int m, double psi_min, double lo, double hi) {
     Lattice L;
     for (const auto& [ex, of] : {std::pair{&info.peaks, "peaks"}, std::pair{&info.holes, "holes"}}) {
@@ -325,8 +329,10 @@ PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, 
   const Lattice hex = best(6, opt.psi6_min, 0.8, 1.6), sq = best(4, opt.psi4_min, 0.7, 1.4);
   if (hex.e >= 0)  // a triad-skewed field is no square pattern, whatever lattice its other side fits
     return decide(PatternType::Hexagons, std::min(0.5 + 0.5 * hex.e, patterned),
-                  fmt::format("psi6 of {} {:.2f} >= {:.2f}, triad skewness {:.2f} beyond {:.2f}", hex.of, hex.psi,
-                              opt.psi6_min, info.triad_skewness, info.triad_skewness_min));
+                  fmt::format("psi6 of {} {:.2f} >= {:.2f}, triad skewness {:.2f} beyond {:.2f}, spot elongation "
+                              "{:.2f} <= {:.2f}",
+                              hex.of, hex.psi, opt.psi6_min, info.triad_skewness, info.triad_skewness_min,
+                              info.spot_elongation, opt.spot_elongation_max));
   if (sq.e >= 0)
     return decide(PatternType::Squares, std::min(0.5 + 0.5 * sq.e, patterned),
                   fmt::format("psi4 of {} {:.2f} >= {:.2f}", sq.of, sq.psi, opt.psi4_min));

@@ -96,6 +96,7 @@ struct PatternOptions {
   double psi4_min = 0.72;          // (0.44 + 1) / 2
   double psi6_min = 0.48;          // the bond-angle disorder of psi4_min: 0.72^(36/16)
   double cell_fraction_min = 0.5;  // cellular above
+  double spot_elongation_max = 0.33;  // hexagons: spots rounder than a Gaussian field's by 2 sd (pattern.hpp)
   double ring_halfwidth = 1.5;     // half-width of the k* ring for psi2/4/6, in radial bins dk
   double band_halfwidth = 0.3;     // half-width of the band for the pattern variance, in k*
   double peak_fraction = 0.25;     // ring modes above this fraction of the ring maximum are peaks
@@ -147,6 +148,7 @@ struct PatternInfo {
   double skewness = 0, skewness_min = 0;  // of the smoothed field; 2 sqrt(6 / n_patches)
   double triad_skewness = 0;      // of the field band-passed to |k - k*| <= 0.3 k* (resonant triads)
   double triad_skewness_min = 0;  // 2 standard errors of a Gaussian field's: 2 sqrt(6 x 0.0608 lambda^2 / A)
+  double spot_elongation = 0;     // of the triads' tail side's spots (local_order.hpp; NaN: none)
 };
 
 PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, const PatternOptions& options = {});

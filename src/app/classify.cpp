@@ -16,17 +16,17 @@ namespace osc::app {
 std::string pattern_csv_header() {
   return "frame,label,confidence,wavelength,snr,pattern_rms,noise_variance,coherence,peaks,psi4_peaks,"
          "psi6_peaks,spacing_peaks,holes,psi4_holes,psi6_holes,spacing_holes,cells,cell_fraction,"
-         "skewness,triad_skewness,triad_skewness_min,psi2,psi4,psi6,reason\n";
+         "skewness,triad_skewness,triad_skewness_min,spot_elongation,psi2,psi4,psi6,reason\n";
 }
 
 std::string pattern_csv_row(std::size_t frame, const analysis::PatternInfo& p) {
   auto n = [](double v) { return std::isnan(v) ? std::string("nan") : fmt::format("{:.6g}", v); };
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"\n", frame, p.label,
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"\n", frame, p.label,
                      n(p.confidence), n(p.wavelength), n(p.snr), n(p.pattern_rms), n(p.noise_variance),
                      n(p.coherence), p.peaks.count, n(p.peaks.psi4), n(p.peaks.psi6), n(p.peaks.spacing),
                      p.holes.count, n(p.holes.psi4), n(p.holes.psi6), n(p.holes.spacing), p.cells,
                      n(p.cell_fraction), n(p.skewness), n(p.triad_skewness),
-                     n(p.triad_skewness_min), n(p.psi2), n(p.psi4), n(p.psi6), p.reason);
+                     n(p.triad_skewness_min), n(p.spot_elongation), n(p.psi2), n(p.psi4), n(p.psi6), p.reason);
 }
 
 int classify_command(const ClassifyOptions& o) {
