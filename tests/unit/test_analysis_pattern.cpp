@@ -6,6 +6,7 @@
 
 #include <cstdio>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -250,6 +251,138 @@ TEST(PatternCellsAndDisorder, CellularIsNotDisordered) {
   EXPECT_LE(hexagons, 2);
   EXPECT_LE(skewed, 3);
   EXPECT_GE(disordered, 17);
+}
+
+// The cell measure (local_order.hpp), topological over a range of levels: the dark side of a
+// network of thin ridges along the edges of a Voronoi tessellation (seeds a wavelength apart, no
+// order) falls apart into enclosed cells at every level (cellular, in a periodic box and with
+// sidewalls); the lanes between parallel stripes span the layer (no cells); a few bridges across
+// them close the lanes into long cells (topologically right), and the coherence says stripes;
+// the dark sea around isolated bright spots joins up (its deepest pools between three spots are
+// enclosed, but less than half of it).
+TEST(PatternCells, EnclosedLowRegionsOverLevels) {
+  const double L = 160, lam = 16, k = 2 * kPi / lam;
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> u(0, L);
+  std::vector<std::pair<double, double>> seeds;
+  while (seeds.size() < 90) {  // a hard-core process: seeds >= 0.8 lambda apart, no lattice
+    const double x = u(rng), y = u(rng);
+    bool ok = true;
+    for (auto [a, b] : seeds) {
+      const double dx = std::remainder(x - a, L), dy = std::remainder(y - b, L);
+      ok = ok && dx * dx + dy * dy >= 0.64 * lam * lam;
+    }
+    if (ok) seeds.push_back({x, y});
+  }
+  const Shape voronoi = [=](double x, double y) {
+    double d1 = 1e9, d2 = 1e9;
+    for (auto [a, b] : seeds) {
+      const double dx = std::remainder(x - a, L), dy = std::remainder(y - b, L), d = std::hypot(dx, dy);
+      if (d < d1) d2 = d1, d1 = d;
+      else if (d < d2) d2 = d;
+    }
+    return 3 * std::exp(-0.5 * std::pow((d2 - d1) / 1.0, 2)) - 0.3;  // ridges ~1 sigma wide
+  };
+  const Grid2D g{160, 160, 1.0, 1.0};
+  auto smoothed = [&](const Field2D& f, Walls w) {
+    return osc::analysis::gaussian_smooth(f.data, f.grid, lam / 8, w);
+  };
+  const Field2D vf = frame(L, voronoi, 1.0, 4.5, 42);
+  const auto net = osc::analysis::cell_network(smoothed(vf, {}), g, lam * lam / 16, 4 * lam * lam, {});
+  EXPECT_GT(net.skewness, 0);         // bright thin ridges: the tail
+  EXPECT_GE(net.cell_fraction, 0.8);  // enclosed at every level
+  EXPECT_GE(net.cells, 45);           // most of the 90 seeds' cells
+  const PatternInfo cells = label(vf);
+  EXPECT_EQ(cells.type, PatternType::Cellular) << why(cells);
+  const PatternInfo walled = label(vf, Walls{true, true});  // the same network between sidewalls
+  EXPECT_EQ(walled.type, PatternType::Cellular) << why(walled);
+
+  const Shape lanes = [=](double x, double) { return std::cos(k * x); };
+  const auto st = osc::analysis::cell_network(smoothed(frame(L, lanes, 0.5, 4.5, 43), {}), g, lam * lam / 16,
+                                              4 * lam * lam, {});
+  EXPECT_LT(st.cell_fraction, 0.25) << st.cells;  // every lane wraps around the box
+  std::vector<std::pair<double, double>> bridges;  // one per lane, at random heights
+  for (int j = 0; j < 10; ++j) bridges.push_back({lam * (j + 0.5), u(rng)});
+  const Shape bridged = [=](double x, double y) {
+    double s = 0.5 * (1 + std::cos(k * x));
+    for (auto [bx, by] : bridges)
+      if (std::abs(x - bx) <= lam / 2) s = std::max(s, std::exp(-0.5 * std::pow(std::remainder(y - by, L) / 2.0, 2)));
+    return 2 * s - 1;
+  };
+  const PatternInfo br = label(frame(L, bridged, 0.5, 4.5, 44));
+  EXPECT_EQ(br.type, PatternType::Stripes) << why(br);  // the bridges close the lanes: the coherence decides
+
+  const Shape spots = [=](double x, double y) {  // bright spots at the seeds: the dark sea spans
+    double s = 0;
+    for (auto [a, b] : seeds) {
+      const double dx = std::remainder(x - a, L), dy = std::remainder(y - b, L);
+      s += std::exp(-(dx * dx + dy * dy) / (2 * 4.0 * 4.0));
+    }
+    return s - 0.5;
+  };
+  const Field2D sf = frame(L, spots, 0.5, 4.5, 45);
+  const auto sp = osc::analysis::cell_network(smoothed(sf, {}), g, lam * lam / 16, 4 * lam * lam, {});
+  EXPECT_GT(sp.skewness, 0);
+  EXPECT_LT(sp.cell_fraction, 0.5) << sp.cells;
+  const PatternInfo spl = label(sf);
+  EXPECT_NE(spl.type, PatternType::Cellular) << why(spl);
+}
+
+// Components: a band around a periodic box spans it (it wraps), a disc does not and is round
+// (elongation ~0), a bar is elongated; between walls a band from wall to wall spans, a disc
+// against one wall is at the wall.
+TEST(LocalOrder, ComponentsSpanAndShape) {
+  const Grid2D g{64, 64, 1.0, 1.0};
+  std::vector<char> m(g.size(), 0);
+  for (int iy = 0; iy < 64; ++iy)
+    for (int ix = 0; ix < 64; ++ix) {
+      const double x = g.x(ix), y = g.y(iy);
+      m[g.index(ix, iy)] = (y > 4 && y < 8) || std::hypot(x - 32, y - 32) < 6 || (x > 10 && x < 30 && y > 50 && y < 53);
+    }
+  auto c = osc::analysis::components(m, g, {});
+  ASSERT_EQ(c.size(), 3u);
+  std::sort(c.begin(), c.end(), [](const auto& a, const auto& b) { return a.area > b.area; });
+  EXPECT_TRUE(c[0].spans);   // the band wraps around x
+  EXPECT_FALSE(c[1].spans);  // the disc (113 cells)
+  EXPECT_LT(c[1].elongation, 0.05);
+  EXPECT_FALSE(c[2].spans);  // the bar (20 x 3)
+  EXPECT_GT(c[2].elongation, 0.8);
+  const auto w = osc::analysis::components(m, g, Walls{true, false});
+  ASSERT_EQ(w.size(), 3u);
+  for (const auto& q : w) EXPECT_EQ(q.spans, q.area > 200) << q.area;  // the band: wall to wall
+}
+
+// The spots' elongation of a Gaussian field (random waves on a ring, the disordered pattern of
+// the hexagons' spectrum): 0.38 on average with a standard deviation of 0.03 over 40 fields of
+// 160 x 160 sigma (lambda = 16); spot_elongation_max = 0.33 is that mean less 2 sd (pattern.hpp).
+// Hexagons' spots are round (0.09 clean; 0.2 with shot noise).
+TEST(LocalOrder, SpotElongationReferences) {
+  const double L = 160, lam = 16;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> a(0, 2 * kPi);
+  double s = 0, s2 = 0;
+  const int n = 40;
+  for (int field = 0; field < n; ++field) {
+    std::vector<double> theta, phase;
+    for (int i = 0; i < 40; ++i) theta.push_back(a(rng)), phase.push_back(a(rng));
+    const Shape ring = [=](double x, double y) {
+      double v = 0;
+      for (std::size_t i = 0; i < theta.size(); ++i)
+        v += std::cos(2 * kPi / lam * (x * std::cos(theta[i]) + y * std::sin(theta[i])) + phase[i]);
+      return v / std::sqrt(theta.size() / 2.0);
+    };
+    const double e = label(frame(L, ring, 0.3, 4.5, 100 + field)).spot_elongation;
+    s += e, s2 += e * e;
+  }
+  const double mean = s / n, sd = std::sqrt(s2 / n - mean * mean);
+  std::printf("  spot elongation of %d Gaussian ring fields: %.3f +- %.3f\n", n, mean, sd);
+  EXPECT_NEAR(mean, 0.38, 0.02);
+  EXPECT_NEAR(mean - 2 * sd, osc::analysis::PatternOptions{}.spot_elongation_max, 0.02);
+  const double k = kfit(128, 8);
+  for (double sign : {1.0, -1.0}) {
+    EXPECT_LT(label(frame(128, hexagons(k, 0.4, sign), 0.4, 0, 5)).spot_elongation, 0.12);
+    EXPECT_LT(label(frame(128, hexagons(k, 0.4, sign), 0.4, 4.5, 5)).spot_elongation, 0.25);
+  }
 }
 
 // Distorted hexagons (the spot phase of the f/2 hexagons of tests/data/hex100-walls.toml, a
