@@ -110,7 +110,7 @@ CellNetwork cell_network(const std::vector<double>& g, const Grid2D& grid, doubl
 // components of that side beyond the levels leaving it 10%, 15% and 20% of the area, of area >=
 // min_area, neither spanning nor at a wall; averaged over the spots of each level, then over the
 // levels that have spots. NaN if none has. Hexagons' spots are round (6-fold symmetry: an
-// isotropic second moment); a Gaussian random field's are elongated (about 0.35 for a ring
+// isotropic second moment); a Gaussian random field's are elongated (0.39 on average for a ring
 // spectrum, pattern.hpp), ridge pieces more so.
 double spot_elongation(const std::vector<double>& g, const Grid2D& grid, int sign, double min_area,
                        const Walls& walls);

@@ -29,10 +29,13 @@
 //     within lambda / 4 of a wall), their nearest-neighbour bond order psi4 (4 neighbours) and
 //     psi6 (6 neighbours; shells cut by a wall: its first shell only), and their mean
 //     nearest-neighbour distance a; the coherence of the orientation field (window lambda / 2);
-//     the cells (local_order.hpp: the cores on the side opposite the distribution's tail, of area
-//     (lambda/4)^2 ... 2 lambda^2) and the skewness of the smoothed field.
+//     the cells (local_order.hpp: the components of the side opposite the distribution's tail,
+//     at the levels leaving it 25% ... 45% of the area, that neither span the layer nor are cut by
+//     a wall, of area lambda^2 / 16 ... 4 lambda^2: cells and cell_fraction) and the skewness of
+//     the smoothed field.
 //  4. Triads: the skewness of the windowed field band-passed to |k - k*| <= 0.3 k* (hexagons,
-//     below).
+//     below), and the elongation of the spots on its tail side (local_order.hpp: spots of area
+//     >= lambda^2 / 32 at the levels leaving that side 10%, 15%, 20% of the area).
 //
 // Decision (first match wins). The squares threshold is halfway between the psi4 of points
 // without order (Poisson points: psi4 0.44, psi6 0.38, local_order.hpp) and a perfect lattice
@@ -56,14 +59,29 @@
 //              rho^3 d^2r (rho(r) = sum_b S_b n_b J0(k_b r) / sum_b S_b n_b; 0.061 lambda^2 for a
 //              flat band), A the area the window leaves whole. The isolated extrema (spots, or
 //              holes inside a honeycomb of ridges) are the tail and the lattice; the other side
-//              is the honeycomb's vertices. A hexagonal lattice wins over a square one (a
+//              is the honeycomb's vertices. The spots of that side are round (6-fold
+//              symmetry makes a spot's second moments isotropic): spot_elongation <= 0.33, a
+//              Gaussian ring field's mean (0.39) less two standard deviations (0.03 over a
+//              160 x 160 box of lambda 16, test_analysis_pattern.cpp; clean hexagons 0.09, with
+//              shot noise ~0.2, the 100-sigma run's <= 0.16); ridge pieces and irregular
+//              elongated spots are not hexagons. A hexagonal lattice wins over a square one (a
 //              triad-skewed field is no square pattern).
 //   squares    the larger psi4 of peaks or holes >= 0.72, with a / lambda in [0.7, 1.4] (a = lambda)
 //              (a lattice of peaks or holes needs at least 7 of them: a point and its neighbours)
-//   cellular   at least 4 cells, cell_fraction >= 0.5, and |skewness| >= 2 sqrt(6 / n_patches)
-//              (twice the standard error of the skewness of a Gaussian field sampled at
-//              n_patches = area / (lambda / 2)^2 independent patches: a thin network, not the
-//              symmetric blobs of a random field)
+//   cellular   low regions each enclosed by ridges: at least 4 cells (median over the
+//              levels) and cell_fraction >= 0.5 (most of the cells' side enclosed, on average
+//              over the levels: below half the area the low side of any field is in pieces
+//              unless a pattern holds it together; the lanes of stripes and the sea around
+//              isolated spots span or join up), and |skewness| >= 2 sqrt(6 / n_patches) (twice
+//              the standard error of the skewness of a Gaussian field sampled at n_patches =
+//              area / (lambda / 2)^2 independent patches: a thin network, not the symmetric
+//              blobs of a random field, whose low side is in pieces too). Lattices and stripes
+//              come first: cells with hexagonal order are hexagons, with square order squares.
+//              On the real set (tests/data/pattern_frames.h5) the judged cells have
+//              cell_fraction 0.56-1 (most >= 0.75); of the frames judged otherwise that reach
+//              this rule, one has a symmetric field (056: 1.00, |skewness| 0.31 < 1.21), one
+//              more than half its low side in cells (057, wavy stripes with bridges: 0.69), the
+//              rest <= 0.42.
 //   disordered otherwise
 // confidence in [0.5, 1]: 0.5 at the threshold that decided, 1 far from it. For a lattice or
 // stripes: 0.5 + 0.5 (x - x_min) / (1 - x_min), times the patterned-ness min(1, snr / 6)

@@ -64,9 +64,9 @@ LABELS = {
 
 # A second look (issue 18's second session, on larger pictures with the classifier's numbers)
 # that doubts the judgement above; the judgement is kept (the test counts it), the doubt is shown
-# on the contact sheet in blue.
+# on the contact sheet in blue. (A doubt about fig4-c-e03 c40, "ridge pieces, no closed cells", was
+# withdrawn on a third look, the integrator's: its ridges close around several low cells.)
 SECOND_LOOK = {
-    ("fig4-c-e03", 40): "2nd look: disordered? (ridge pieces and spots; no closed cells)",
     ("fig4-c-e03", 58): "2nd look: stripes? (long dark lanes, ridges mostly parallel)",
     ("fig4-c", 180): "2nd look: stripes? (dark lanes between parallel ridges)",
 }

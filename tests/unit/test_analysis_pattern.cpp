@@ -228,8 +228,10 @@ TEST(PatternCellsAndDisorder, CellularIsNotDisordered) {
   // Gaussian field, disordered. Their extrema are nearly as ordered as distorted hexagons' (psi6
   // ~0.45-0.5); what keeps them from hexagons is the triad test, at two standard errors of a
   // Gaussian field's triad skewness (pattern.hpp), so about 1 in 20 passes it by chance, and
-  // about half of those have psi6 >= 0.48 too: of 20 fields at most 2 hexagons (expected 0.5;
-  // P(>= 3) ~ 1%), and the triad skewness beyond its bound in at most 3 (expected 1).
+  // about half of those have psi6 >= 0.48 too (and fewer spots as round as hexagons': at two
+  // standard deviations of a Gaussian field's elongation): of 20 fields at most 2 hexagons
+  // (expected < 0.5; P(>= 3) < 1%), and the triad skewness beyond its bound in at most 3
+  // (expected 1).
   int hexagons = 0, skewed = 0, disordered = 0;
   for (unsigned field = 0; field < 20; ++field) {
     std::vector<double> theta, phase;
