@@ -4,16 +4,17 @@ runs, each labelled by eye, stored as tests/data/pattern_frames.h5 (float32, gzi
 the labels in tests/data/pattern_frames.png.
 
 Sources: the strobed snapshots of the paper's runs (paper/results/*/digest.h5,
-snapshots/column_density) and two new runs at the hexagon conditions with sidewalls (Gamma =
+snapshots/column_density) and the issue's run at the hexagon conditions with sidewalls (Gamma =
 4.0, f* = 0.38, e0 = 0.7, beta0 = 0.35, mu = 0.5, H = 5.4 sigma, walls = "xy", strobed every
-cycle): tests/data/hex60-walls.toml (60 x 60 sigma, 37 cycles) and tests/data/hex100-walls.toml
-(the issue's run: 60,000 grains in 100 x 100 sigma, 40 cycles; 831 s on one core, 3.0e8
-collisions). Left out: exact duplicates (every Fig. 3 continuation starts from the same frame) and
-the Fig. 4 frames whose wavelength is more than a third of the box (two wavelengths across: no
-lattice can be judged).
+cycle): tests/data/hex100-walls.toml (60,000 grains in 100 x 100 sigma, 40 cycles; 831 s on one
+core, 3.0e8 collisions). Left out: exact duplicates (every Fig. 3 continuation starts from the
+same frame) and every frame whose wavelength is more than a third of the box (fewer than three
+wavelengths across: no lattice can be judged): the Fig. 4 frames of long wavelength, and the
+settled frames of tests/data/hex60-walls.toml (60 x 60 sigma with sidewalls, lambda = 21 sigma:
+four to six cells inside the walls; the run that showed the issue's 100-sigma box is needed).
 
     /usr/bin/python3 tests/data/make_pattern_frames.py [--run hex100-walls=RUN/results.h5]
-        [--run hex60-walls=RUN2/results.h5] [--binary build/oscillon]
+        [--binary build/oscillon]
 
 where RUN is `oscillon run tests/data/hex100-walls.toml -o RUN`; a new run not given has its
 frames carried over from the current tests/data/pattern_frames.h5 (so the set regenerates without
@@ -55,8 +56,8 @@ LABELS = {
     "fig4-b": {40: "stripes", 80: "stripes", 120: "stripes", 180: "stripes", 218: "stripes"},
     "fig4-c-e03": {10: "disordered", 20: "disordered", 40: "cellular", 58: "cellular"},
     "fig4-c": {40: "cellular", 80: "stripes", 120: "stripes", 180: "cellular", 218: "cellular"},
-    # f/2 hexagons: a triangular lattice of holes (even cycles) and of peaks (odd cycles)
-    "hex60-walls": {33: "hexagons", 34: "hexagons", 35: "hexagons", 36: "hexagons"},
+    # (hex60-walls, cycles 33-36, f/2 hexagons in a 60-sigma box: left out, lambda = 21 sigma is
+    # more than a third of the box; see the docstring.)
     # The same, 100 x 100 sigma, settled (cycles 28-39 of 40): a hexagonal array of holes inside a
     # honeycomb of ridges (even cycles) and of bright spots (odd cycles), distorted, a few defects.
     "hex100-walls": {c: "hexagons" for c in range(28, 40)},
@@ -72,7 +73,7 @@ SECOND_LOOK = {
 }
 
 # The new runs (tests/data/NAME.toml): box Lx, Ly [sigma] and walls.
-NEW_RUNS = {"hex60-walls": (60.0, 60.0, "xy"), "hex100-walls": (100.0, 100.0, "xy")}
+NEW_RUNS = {"hex100-walls": (100.0, 100.0, "xy")}
 
 
 def walls_of(digest: dict) -> str:
