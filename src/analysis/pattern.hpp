@@ -29,23 +29,59 @@
 //     within lambda / 4 of a wall), their nearest-neighbour bond order psi4 (4 neighbours) and
 //     psi6 (6 neighbours; shells cut by a wall: its first shell only), and their mean
 //     nearest-neighbour distance a; the coherence of the orientation field (window lambda / 2);
-//     the cells (local_order.hpp: the cores on the side opposite the distribution's tail, of area
-//     (lambda/4)^2 ... 2 lambda^2) and the skewness of the smoothed field.
+//     the cells (local_order.hpp: the components of the side opposite the distribution's tail,
+//     at the levels leaving it 25% ... 45% of the area, that neither span the layer nor are cut by
+//     a wall, of area lambda^2 / 16 ... 4 lambda^2: cells and cell_fraction) and the skewness of
+//     the smoothed field.
+//  4. Triads: the skewness of the windowed field band-passed to |k - k*| <= 0.3 k* (hexagons,
+//     below), and the elongation of the spots on its tail side (local_order.hpp: spots of area
+//     >= lambda^2 / 32 at the levels leaving that side 10%, 15%, 20% of the area).
 //
-// Decision (first match wins). Each lattice threshold is halfway between the value of points
+// Decision (first match wins). The squares threshold is halfway between the psi4 of points
 // without order (Poisson points: psi4 0.44, psi6 0.38, local_order.hpp) and a perfect lattice
-// (1); the coherence threshold halfway between an isotropic field's (~0.2) and stripes' (1).
+// (1). The hexagons threshold allows the same lattice distortion: bonds whose angles scatter by
+// sigma give psi_m ~ exp(-m^2 sigma^2 / 2), so psi4 = 0.72 is sigma = 0.20 rad, which makes
+// psi6 = 0.72^(36/16) = 0.48 (halfway in psi6 itself, 0.69, would ask a hexagonal lattice to be
+// half as distorted as a square one; the distorted hexagons of a 100-sigma box with sidewalls,
+// tests/data/hex100-walls.toml, have psi6 0.5-0.6). The coherence threshold is halfway between
+// an isotropic field's (~0.2) and stripes' (1).
 //   flat       snr < 3
 //   stripes    coherence >= 0.6
-//   hexagons   the larger psi6 of peaks or holes >= 0.69, with a / lambda in [0.8, 1.6]
-//              (triangular lattice of peaks or holes: a = 2 lambda / sqrt 3)
+//   hexagons   significant triads, |triad_skewness| >= triad_skewness_min, and the psi6 of the
+//              extrema on the tail side (peaks for triad_skewness > 0, holes for < 0) >= 0.48,
+//              with a / lambda in [0.8, 1.6] (triangular lattice: a = 2 lambda / sqrt 3).
+//              Hexagons are resonant triads: three waves at 120 degrees whose quadratic coupling
+//              locks their phases, which skews the field band-passed to the pattern's band
+//              (|k - k*| <= 0.3 k*; squares and stripes have no triads on the ring, a Gaussian
+//              field such as random waves on the ring, whose extrema are nearly as ordered, psi6
+//              ~0.5, none on average). triad_skewness_min = 2 standard errors of a Gaussian
+//              field's with the frame's radial spectrum in the band: 2 sqrt(6 I / A), I = int
+//              rho^3 d^2r (rho(r) = sum_b S_b n_b J0(k_b r) / sum_b S_b n_b; 0.061 lambda^2 for a
+//              flat band), A the area the window leaves whole. The isolated extrema (spots, or
+//              holes inside a honeycomb of ridges) are the tail and the lattice; the other side
+//              is the honeycomb's vertices. The spots of that side are round (6-fold
+//              symmetry makes a spot's second moments isotropic): spot_elongation <= 0.33, a
+//              Gaussian ring field's mean (0.39) less two standard deviations (0.03 over a
+//              160 x 160 box of lambda 16, test_analysis_pattern.cpp; clean hexagons 0.09, with
+//              shot noise ~0.2, the 100-sigma run's <= 0.16); ridge pieces and irregular
+//              elongated spots are not hexagons. A hexagonal lattice wins over a square one (a
+//              triad-skewed field is no square pattern).
 //   squares    the larger psi4 of peaks or holes >= 0.72, with a / lambda in [0.7, 1.4] (a = lambda)
-//              (when both lattices pass, the one further above its threshold, relative to 1;
-//              a lattice of peaks or holes needs at least 7 of them: a point and its neighbours)
-//   cellular   at least 4 cells, cell_fraction >= 0.5, and |skewness| >= 2 sqrt(6 / n_patches)
-//              (twice the standard error of the skewness of a Gaussian field sampled at
-//              n_patches = area / (lambda / 2)^2 independent patches: a thin network, not the
-//              symmetric blobs of a random field)
+//              (a lattice of peaks or holes needs at least 7 of them: a point and its neighbours)
+//   cellular   low regions each enclosed by ridges: at least 4 cells (median over the
+//              levels) and cell_fraction >= 0.5 (most of the cells' side enclosed, on average
+//              over the levels: below half the area the low side of any field is in pieces
+//              unless a pattern holds it together; the lanes of stripes and the sea around
+//              isolated spots span or join up), and |skewness| >= 2 sqrt(6 / n_patches) (twice
+//              the standard error of the skewness of a Gaussian field sampled at n_patches =
+//              area / (lambda / 2)^2 independent patches: a thin network, not the symmetric
+//              blobs of a random field, whose low side is in pieces too). Lattices and stripes
+//              come first: cells with hexagonal order are hexagons, with square order squares.
+//              On the real set (tests/data/pattern_frames.h5) the judged cells have
+//              cell_fraction 0.56-1 (most >= 0.75); of the frames judged otherwise that reach
+//              this rule, one has a symmetric field (056: 1.00, |skewness| 0.31 < 1.21), one
+//              more than half its low side in cells (057, wavy stripes with bridges: 0.69), the
+//              rest <= 0.42.
 //   disordered otherwise
 // confidence in [0.5, 1]: 0.5 at the threshold that decided, 1 far from it. For a lattice or
 // stripes: 0.5 + 0.5 (x - x_min) / (1 - x_min), times the patterned-ness min(1, snr / 6)
@@ -76,8 +112,9 @@ struct PatternOptions {
   double snr_min = 3.0;            // flat below
   double coherence_min = 0.6;      // stripes above
   double psi4_min = 0.72;          // (0.44 + 1) / 2
-  double psi6_min = 0.69;          // (0.38 + 1) / 2
+  double psi6_min = 0.48;          // the bond-angle disorder of psi4_min: 0.72^(36/16)
   double cell_fraction_min = 0.5;  // cellular above
+  double spot_elongation_max = 0.33;  // hexagons: spots rounder than a Gaussian field's by 2 sd (pattern.hpp)
   double ring_halfwidth = 1.5;     // half-width of the k* ring for psi2/4/6, in radial bins dk
   double band_halfwidth = 0.3;     // half-width of the band for the pattern variance, in k*
   double peak_fraction = 0.25;     // ring modes above this fraction of the ring maximum are peaks
@@ -127,6 +164,9 @@ struct PatternInfo {
   int cells = 0;
   double cell_fraction = 0;
   double skewness = 0, skewness_min = 0;  // of the smoothed field; 2 sqrt(6 / n_patches)
+  double triad_skewness = 0;      // of the field band-passed to |k - k*| <= 0.3 k* (resonant triads)
+  double triad_skewness_min = 0;  // 2 standard errors of a Gaussian field's: 2 sqrt(6 x 0.0608 lambda^2 / A)
+  double spot_elongation = 0;     // of the triads' tail side's spots (local_order.hpp; NaN: none)
 };
 
 PatternInfo classify_pattern(std::span<const double> field, const Grid2D& grid, const PatternOptions& options = {});
