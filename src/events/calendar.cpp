@@ -36,24 +36,27 @@ std::int32_t Calendar::bucket_of(double t) const {
   return static_cast<std::int32_t>(x);
 }
 
-void Calendar::update(std::int32_t i, double t) {
+void Calendar::update(std::int32_t i, double t, std::uint32_t hint) {
   Entry& e = entry_[i];
   if (e.where == kInHeap && t < kInfinity && bucket_of(t) <= current_) {
     e.time = t;  // stays in the current bucket: move within the heap
+    e.hint = hint;
     heap_[e.next].time = t;
+    heap_[e.next].hint = hint;
     heap_fix(e.next);
     return;
   }
   if (e.where == kInHeap) heap_erase(e.next);
   else if (e.where >= 0) unlink(i);
-  place(i, t);
+  place(i, t, hint);
   if (heap_.empty()) refill();
   else if (heap_.size() > max_heap_) lay_out();
 }
 
-void Calendar::place(std::int32_t i, double t) {
+void Calendar::place(std::int32_t i, double t, std::uint32_t hint) {
   Entry& e = entry_[i];
   e.time = t;
+  e.hint = hint;
   e.where = kNowhere;
   if (!(t < kInfinity)) return;
   const std::int32_t b = bucket_of(t);
@@ -126,14 +129,14 @@ void Calendar::lay_out() {
   }
   base_ = earliest;
   for (std::int32_t i = 0; i < size(); ++i)
-    if (entry_[i].where != kNowhere) place(i, entry_[i].time);
+    if (entry_[i].where != kNowhere) place(i, entry_[i].time, entry_[i].hint);
   // The earliest key is in bucket 0: the heap is not empty.
   max_heap_ = std::max(kMaxHeap, 2 * heap_.size());
 }
 
 void Calendar::heap_push(std::int32_t i) {
   entry_[i].where = kInHeap;
-  heap_.push_back({entry_[i].time, i});
+  heap_.push_back({entry_[i].time, i, entry_[i].hint});
   entry_[i].next = static_cast<std::int32_t>(heap_.size()) - 1;
   sift_up(static_cast<std::int32_t>(heap_.size()) - 1);
 }

@@ -25,12 +25,18 @@ class Calendar {
   std::int32_t top() const { return heap_.empty() ? 0 : heap_[0].grain; }
   double top_time() const { return heap_.empty() ? kInfinity : heap_[0].time; }
   double time_of(std::int32_t i) const { return entry_[i].time; }
-  // The grain whose key is next after top()'s in the heap (-1 if the heap holds one key): most
-  // often the next event's grain, whose lines the engine fetches while it takes the top event.
-  std::int32_t runner_up() const {
+  // The grain whose key is next after top()'s in the heap (grain -1 if the heap holds one key),
+  // with the hint given with its key: most often the next event's grain, whose lines the engine
+  // fetches while it takes the top event (the hint: its cell).
+  struct Next {
+    std::int32_t grain;
+    std::uint32_t hint;
+  };
+  Next runner_up() const {
     const std::size_t n = heap_.size();
-    if (n < 2) return -1;
-    return n == 2 || heap_[1].time < heap_[2].time ? heap_[1].grain : heap_[2].grain;
+    if (n < 2) return {-1, 0};
+    const Slot& s = n == 2 || heap_[1].time < heap_[2].time ? heap_[1] : heap_[2];
+    return {s.grain, s.hint};
   }
   std::int32_t size() const { return static_cast<std::int32_t>(entry_.size()); }
   std::size_t memory_bytes() const {
@@ -38,7 +44,8 @@ class Calendar {
            heap_.capacity() * sizeof(Slot);
   }
 
-  void update(std::int32_t i, double t);
+  // Grain i's key is t from now on; `hint` is kept with it (runner_up() returns it), unused here.
+  void update(std::int32_t i, double t, std::uint32_t hint = 0);
 
  private:
   static constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -50,14 +57,17 @@ class Calendar {
     std::int32_t where = kNowhere;
     std::int32_t next = -1;  // in a list: the next grain; in the heap: the heap position
     std::int32_t prev = -1;  // in a list: the previous grain (-1: the list's head)
+    std::uint32_t hint = 0;  // (in what would be padding: 24 bytes either way)
   };
   struct Slot {
     double time;
     std::int32_t grain;
+    std::uint32_t hint;      // (in what would be padding: 16 bytes either way)
   };
+  static_assert(sizeof(Entry) == 24 && sizeof(Slot) == 16);
 
   std::int32_t bucket_of(double t) const;
-  void place(std::int32_t i, double t);
+  void place(std::int32_t i, double t, std::uint32_t hint);
   void unlink(std::int32_t i);
   void push_front(std::int32_t i, std::int32_t bucket);
   void heap_push(std::int32_t i);

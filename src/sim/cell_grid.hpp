@@ -70,6 +70,16 @@ class CellGrid {
   void remove(std::int32_t i);
   const CellCoord& cell_of(std::int32_t i) const { return where_[i]; }
   void prefetch_cell_of(std::int32_t i) const { prefetch(where_.data() + i); }
+  // Starts fetching the entries of the 27 cells around cell c that gather() reads for an
+  // interior cell (nine rows; for a cell on the grid's edge some of them are not its neighbours).
+  void prefetch_entries_around(std::int32_t c) const {
+    const std::uint32_t* const e = entry_.data();
+    const auto n = static_cast<std::int64_t>(entry_.size());
+    for (const std::int32_t row : rows_) {
+      const std::int64_t k = static_cast<std::int64_t>(c) + row;
+      if (k >= 0 && k < n) prefetch(e + k);
+    }
+  }
   // Members of cell c in slot order, then its spilled members (for tests and checks).
   std::vector<std::int32_t> members(std::int32_t c) const;
   std::size_t spilled() const { return spill_.size(); }

@@ -194,7 +194,7 @@ void Engine::start(const Snapshot& state, Snapshot* release) {
 void Engine::advance_to(double t_end) {
   while (calendar_.size() > 0 && calendar_.top_time() <= t_end) {
     const std::int32_t i = calendar_.top();
-    if (prefetch_) prefetch_grain(calendar_.runner_up());  // likely the next event's
+    if (prefetch_) prefetch_event(calendar_.runner_up());  // likely the next event
     const Event ev = ev_[i];
     now_ = ev.time;
     if (++window_events_ >= collapse_window()) [[unlikely]] watch_for_collapse(i, ev);
@@ -323,7 +323,8 @@ void Engine::sort_memory() {
   // is laid out afresh from the events' times.
   move_slots(morton_order(), true);
   calendar_.reset(size());
-  for (std::int32_t k = 0; k < size(); ++k) calendar_.update(k, ev_[k].time);
+  for (std::int32_t k = 0; k < size(); ++k)
+    calendar_.update(k, ev_[k].time, static_cast<std::uint32_t>(cells_.cell_of(k).c));
 }
 
 void Engine::set_materials(const Materials& m) {
@@ -372,7 +373,7 @@ void Engine::predict(std::int32_t i) {
   // collision makes it short.
   if (geo_.Lz <= 0) next_plate_or_lid(i, best);
   ev_[i] = best;
-  calendar_.update(i, best.time);
+  calendar_.update(i, best.time, static_cast<std::uint32_t>(cells_.cell_of(i).c));
 }
 
 Event Engine::next_crossing_or_sidewall(std::int32_t i) const {

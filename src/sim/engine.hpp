@@ -140,12 +140,14 @@ class Engine {
   void start(const Snapshot& state, Snapshot* release);  // the constructors' work
 
   void advance(std::int32_t i);
-  // Starts fetching the lines an event of grain i reads first (its flight, event and cell).
-  void prefetch_grain(std::int32_t i) const {
-    if (i < 0) return;
-    prefetch(g_.data() + i);
-    prefetch(ev_.data() + i);
-    cells_.prefetch_cell_of(i);
+  // Starts fetching the lines an event of grain `next.grain` (in cell next.hint) reads first: its
+  // flight, event and cell, and the entries of the cells around it.
+  void prefetch_event(const events::Calendar::Next& next) const {
+    if (next.grain < 0) return;
+    prefetch(g_.data() + next.grain);
+    prefetch(ev_.data() + next.grain);
+    cells_.prefetch_cell_of(next.grain);
+    cells_.prefetch_entries_around(static_cast<std::int32_t>(next.hint));
   }
   // A prediction's candidate partners: the grains of the 27 cells around it (Engine::predict).
   struct Candidates {
