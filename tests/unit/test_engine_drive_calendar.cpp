@@ -347,3 +347,47 @@ TEST(EngineCalendar, EqualKeysAndKeysBeforeTheYear) {
   }
   EXPECT_EQ(c.top_time(), kInf);
 }
+
+// runner_up(): with three keys in one bucket, the grain of the second smallest and the hint
+// given with its key (hand-made: keys 1e-9 apart); then, through 20,000 random updates (heap
+// moves, list moves, buckets poured, lay-outs), always a grain other than top() whose key is no
+// earlier than top()'s, carrying the hint last given with that key (reference: the keys and
+// hints as given, kept beside the calendar).
+TEST(EngineCalendar, RunnerUpCarriesItsHint) {
+  Calendar c;
+  c.reset(4);
+  EXPECT_EQ(c.runner_up().grain, -1);  // an empty heap
+  c.update(2, 1.0, 20);
+  EXPECT_EQ(c.runner_up().grain, -1);  // one key
+  c.update(0, 1.0 + 1e-9, 7);
+  c.update(3, 1.0 + 2e-9, 9);
+  ASSERT_EQ(c.top(), 2);
+  const auto next = c.runner_up();
+  EXPECT_EQ(next.grain, 0);
+  EXPECT_EQ(next.hint, 7u);
+  c.update(0, 5.0, 70);  // moves on: grain 3 is next now
+  EXPECT_EQ(c.runner_up().grain, 3);
+  EXPECT_EQ(c.runner_up().hint, 9u);
+
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 500;
+  Calendar big;
+  big.reset(n);
+  std::vector<double> key(n, kInf);
+  std::vector<std::uint32_t> hint(n, 0);
+  double now = 0.0;
+  for (int step = 0; step < 20000; ++step) {
+    const std::int32_t i = step < n ? step : big.top();
+    if (step >= n) now = key[i];
+    key[i] = now + u(rng);
+    hint[i] = static_cast<std::uint32_t>(rng());
+    big.update(i, key[i], hint[i]);
+    const auto r = big.runner_up();
+    if (r.grain >= 0) {
+      ASSERT_NE(r.grain, big.top());
+      EXPECT_EQ(r.hint, hint[r.grain]);
+      EXPECT_GE(key[r.grain], key[big.top()]);
+    }
+  }
+}
