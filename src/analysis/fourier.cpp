@@ -48,6 +48,31 @@ void check_field(std::span<const double> field, const Grid2D& g) {
     throw std::invalid_argument("analysis: field size does not match its grid");
 }
 
+// One FFTW transform on buffers of its own: `nin` In and `nout` Out elements, planned with
+// plan_of(in, out) and destroyed under the planner lock (FFTW's planner is not thread-safe),
+// fill(in) before and read(out) after the one execution. The buffers are freed on every path.
+template <class In, class Out, class PlanOf, class Fill, class Read>
+void transform(std::size_t nin, std::size_t nout, PlanOf plan_of, Fill fill, Read read) {
+  struct Buffer {
+    void* p;
+    ~Buffer() { fftw_free(p); }
+  };
+  const Buffer in{fftw_malloc(sizeof(In) * nin)}, out{fftw_malloc(sizeof(Out) * nout)};
+  if (!in.p || !out.p) throw std::bad_alloc();
+  In* const x = static_cast<In*>(in.p);
+  Out* const y = static_cast<Out*>(out.p);
+  fftw_plan plan;
+  {
+    std::lock_guard lock(fftw_planner_mutex());
+    plan = plan_of(x, y);
+  }
+  fill(x);  // after planning: FFTW_ESTIMATE does not touch the arrays, but plans may
+  fftw_execute(plan);
+  read(static_cast<const Out*>(y));
+  std::lock_guard lock(fftw_planner_mutex());
+  fftw_destroy_plan(plan);
+}
+
 HalfSpectrum r2c(std::span<const double> field, const Grid2D& g) {
   check_field(field, g);
   HalfSpectrum h;
@@ -55,32 +80,17 @@ HalfSpectrum r2c(std::span<const double> field, const Grid2D& g) {
   h.ny = g.ny;
   h.nkx = g.nx / 2 + 1;
   const std::size_t nout = static_cast<std::size_t>(h.nkx) * static_cast<std::size_t>(g.ny);
-  double* in = fftw_alloc_real(g.size());
-  fftw_complex* out = fftw_alloc_complex(nout);
-  if (!in || !out) {
-    fftw_free(in);
-    fftw_free(out);
-    throw std::bad_alloc();
-  }
-  fftw_plan plan;
-  {
-    std::lock_guard lock(fftw_planner_mutex());
-    if (g.ny == 1) {
-      plan = fftw_plan_dft_r2c_1d(g.nx, in, out, FFTW_ESTIMATE);
-    } else {
-      plan = fftw_plan_dft_r2c_2d(g.ny, g.nx, in, out, FFTW_ESTIMATE);  // x is contiguous
-    }
-  }
-  std::copy(field.begin(), field.end(), in);  // FFTW_ESTIMATE does not touch the arrays
-  fftw_execute(plan);
   h.c.resize(nout);
-  for (std::size_t i = 0; i < nout; ++i) h.c[i] = {out[i][0], out[i][1]};
-  {
-    std::lock_guard lock(fftw_planner_mutex());
-    fftw_destroy_plan(plan);
-  }
-  fftw_free(in);
-  fftw_free(out);
+  transform<double, fftw_complex>(
+      g.size(), nout,
+      [&](double* in, fftw_complex* out) {
+        return g.ny == 1 ? fftw_plan_dft_r2c_1d(g.nx, in, out, FFTW_ESTIMATE)
+                         : fftw_plan_dft_r2c_2d(g.ny, g.nx, in, out, FFTW_ESTIMATE);  // x contiguous
+      },
+      [&](double* in) { std::copy(field.begin(), field.end(), in); },
+      [&](const fftw_complex* out) {
+        for (std::size_t i = 0; i < nout; ++i) h.c[i] = {out[i][0], out[i][1]};
+      });
   return h;
 }
 
@@ -175,30 +185,20 @@ std::vector<double> band_pass(std::span<const double> field, const Grid2D& grid,
       if (!(k >= k_lo && k <= k_hi)) h.c[static_cast<std::size_t>(my) * h.nkx + mx] = 0;
     }
   const std::size_t nin = static_cast<std::size_t>(h.nkx) * static_cast<std::size_t>(grid.ny);
-  fftw_complex* in = fftw_alloc_complex(nin);
-  double* out = fftw_alloc_real(grid.size());
-  if (!in || !out) {
-    fftw_free(in);
-    fftw_free(out);
-    throw std::bad_alloc();
-  }
-  fftw_plan plan;
-  {
-    std::lock_guard lock(fftw_planner_mutex());
-    plan = grid.ny == 1 ? fftw_plan_dft_c2r_1d(grid.nx, in, out, FFTW_ESTIMATE)
-                        : fftw_plan_dft_c2r_2d(grid.ny, grid.nx, in, out, FFTW_ESTIMATE);
-  }
-  for (std::size_t i = 0; i < nin; ++i) in[i][0] = h.c[i].real(), in[i][1] = h.c[i].imag();
-  fftw_execute(plan);  // c2r: unnormalised, destroys `in`
+  std::vector<double> b(grid.size());
   const double N = static_cast<double>(grid.size());
-  std::vector<double> b(out, out + grid.size());
-  for (double& v : b) v /= N;
-  {
-    std::lock_guard lock(fftw_planner_mutex());
-    fftw_destroy_plan(plan);
-  }
-  fftw_free(in);
-  fftw_free(out);
+  transform<fftw_complex, double>(
+      nin, grid.size(),
+      [&](fftw_complex* in, double* out) {
+        return grid.ny == 1 ? fftw_plan_dft_c2r_1d(grid.nx, in, out, FFTW_ESTIMATE)
+                            : fftw_plan_dft_c2r_2d(grid.ny, grid.nx, in, out, FFTW_ESTIMATE);
+      },
+      [&](fftw_complex* in) {
+        for (std::size_t i = 0; i < nin; ++i) in[i][0] = h.c[i].real(), in[i][1] = h.c[i].imag();
+      },
+      [&](const double* out) {  // c2r: unnormalised (and it destroys its input)
+        for (std::size_t i = 0; i < b.size(); ++i) b[i] = out[i] / N;
+      });
   return b;
 }
 
