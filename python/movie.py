@@ -105,6 +105,16 @@ class Encoder:
             raise RuntimeError(f"ffmpeg failed (exit status {self.proc.returncode}) writing {self.tmp}")
         os.replace(self.tmp, self.path)
 
+    def __enter__(self) -> "Encoder":
+        return self
+
+    def __exit__(self, kind, value, tb) -> None:
+        """The movie is written when the block ends normally, abandoned on any exception."""
+        if kind is None:
+            self.close()
+        else:
+            self.abort()
+
     def abort(self) -> None:
         """Stops ffmpeg and removes the temporary file (an error or Ctrl-C on the way)."""
         if self.proc.poll() is None:
@@ -153,9 +163,8 @@ def top_view(run: RunDir, out: str, fps: float) -> str:
     title = ax.set_title("", fontsize=9)
     fig.tight_layout()
     path = os.path.join(out, "movie.mp4")
-    enc = Encoder(path, int(round(w * DPI)), int(round(h * DPI)), fps)
     progress = Progress("movie.mp4 (top view)", len(idx))
-    try:
+    with Encoder(path, int(round(w * DPI)), int(round(h * DPI)), fps) as enc:
         for k, i in enumerate(idx, 1):
             im.set_data(cd[i])
             title.set_text(f"column density, strobed every {every} cycles at phase "
@@ -164,10 +173,6 @@ def top_view(run: RunDir, out: str, fps: float) -> str:
             enc.add(fig)
             progress(k)
         progress.done()
-        enc.close()
-    except BaseException:
-        enc.abort()
-        raise
     plt.close(fig)
     return f"{path} ({enc.frames} frames, {int(round(w * DPI))}x{int(round(h * DPI))}, {fps:g} frames/s)"
 
@@ -214,9 +219,8 @@ def side_view(run: RunDir, out: str, fps: float) -> Optional[str]:
         fig.tight_layout()
         path = os.path.join(out, "movie_side.mp4")
         px_w, px_h = int(round(w * DPI)), int(round(h * DPI))
-        enc = Encoder(path, px_w, px_h, fps)
         progress = Progress("movie_side.mp4 (side view)", n)
-        try:
+        with Encoder(path, px_w, px_h, fps) as enc:
             for k, fr in enumerate(traj, 1):
                 box = fr.configuration.box
                 p = np.asarray(fr.particles.position, dtype=float)
@@ -241,10 +245,6 @@ def side_view(run: RunDir, out: str, fps: float) -> Optional[str]:
                 enc.add(fig)
                 progress(k)
             progress.done()
-            enc.close()
-        except BaseException:
-            enc.abort()
-            raise
         plt.close(fig)
     return f"{path} ({enc.frames} frames, {px_w}x{px_h}, {fps:g} frames/s)"
 
