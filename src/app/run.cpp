@@ -203,16 +203,10 @@ int run_command(const RunOptions& o) {
 
 int resume_command(const std::string& dir, bool quiet) {
   const output::RunDirectory d{dir};
-  if (!fs::exists(d.config_toml())) throw std::runtime_error(dir + " is not a run directory (no config.toml)");
-  const std::string toml = io::read_file(d.config_toml());
-  const io::DirLock lock(dir);  // held until the session ends: one process per run directory
-  const RunConfig config = io::parse_run_file(toml, {}, d.config_toml());
-  if (!fs::exists(d.checkpoint()))
-    throw std::runtime_error(fmt::format("{} has no checkpoint yet: start it again with oscillon run --force", dir));
-  const io::Checkpoint ck = io::read_checkpoint(d.checkpoint());  // checksum verified
-  if (ck.config_toml != toml)
-    throw std::runtime_error(d.checkpoint() + " belongs to a different configuration than " + d.config_toml());
-  io::validate_checkpoint(ck, config, d.checkpoint());
+  // The lock is held until the session ends: one process per run directory.
+  output::Resumable r = output::open_to_resume(d, "oscillon run --force");
+  const RunConfig& config = r.config;
+  const io::Checkpoint& ck = r.checkpoint;
   const std::string previous = output::previous_state(d);
   std::int64_t total = 0;
   for (const auto& s : config.stages) total += s.cycles;
@@ -227,7 +221,7 @@ int resume_command(const std::string& dir, bool quiet) {
   log(fmt::format("resuming {} at cycle {} of {}", dir, ck.position.cycle, total));
   sim::Engine engine = io::restore_engine(ck, sim::geometry_of(config.system),
                                           sim::materials_of(config.stages.at(ck.position.stage).params));
-  output::Session session(dir, config, toml, false, quiet, output::previous_wall_seconds(d));
+  output::Session session(dir, config, r.config_toml, false, quiet, output::previous_wall_seconds(d));
   session.restore(ck);
   return execute(session, engine, ck.position, log);
 }

@@ -102,6 +102,21 @@ Snapshot initial_state(const RunConfig& c) {
   return s;
 }
 
+Resumable open_to_resume(const RunDirectory& d, const std::string& restart_hint) {
+  if (!fs::exists(d.config_toml())) throw std::runtime_error(d.dir + " is not a run directory (no config.toml)");
+  Resumable r;
+  r.config_toml = io::read_file(d.config_toml());
+  r.lock = std::make_unique<io::DirLock>(d.dir);  // one process per run directory
+  r.config = io::parse_run_file(r.config_toml, {}, d.config_toml());
+  if (!fs::exists(d.checkpoint()))
+    throw std::runtime_error(fmt::format("{} has no checkpoint yet: start it again with {}", d.dir, restart_hint));
+  r.checkpoint = io::read_checkpoint(d.checkpoint());  // checksum verified
+  if (r.checkpoint.config_toml != r.config_toml)
+    throw std::runtime_error(d.checkpoint() + " belongs to a different configuration than " + d.config_toml());
+  io::validate_checkpoint(r.checkpoint, r.config, d.checkpoint());
+  return r;
+}
+
 std::string start_run_directory(const RunDirectory& d, const RunConfig& config, const std::string& run_file,
                                 const std::vector<std::string>& overrides, bool force) {
   const std::string& dir = d.dir;

@@ -13,6 +13,7 @@
 #include "core/config.hpp"
 #include "core/snapshot.hpp"
 #include "io/checkpoint.hpp"
+#include "io/dir_lock.hpp"
 #include "output/checkpointer.hpp"
 #include "output/recorders.hpp"
 #include "output/results_file.hpp"
@@ -74,6 +75,20 @@ Snapshot initial_state(const RunConfig& c);
 // resolved configuration's TOML (what checkpoints are tied to).
 std::string start_run_directory(const RunDirectory& d, const RunConfig& config, const std::string& run_file,
                                 const std::vector<std::string>& overrides, bool force);
+
+// A stopped run opened to go on from its last checkpoint (`oscillon resume`, the Python module's
+// Simulation.resume): the directory's lock (held by `lock` while it lives), the resolved
+// configuration and its TOML, and the last checkpoint, verified (checksum), tied to that
+// configuration and validated against it (io::validate_checkpoint: position, N, drive, grains).
+// Throws std::runtime_error naming what is missing or wrong (no config.toml; no checkpoint yet:
+// `restart_hint` says how to start again), io::DirBusy when another process holds the directory.
+struct Resumable {
+  std::unique_ptr<io::DirLock> lock;
+  RunConfig config;
+  std::string config_toml;
+  io::Checkpoint checkpoint;
+};
+Resumable open_to_resume(const RunDirectory& d, const std::string& restart_hint);
 
 // Everything attached to a run: results file, recorders, progress, checkpointer.
 struct Session {

@@ -25,6 +25,8 @@ Simulation::Simulation(const RunConfig& config, const std::string& directory, bo
                                           sim::materials_of(config_.stages.front().params), physics::Drive(A, f), start);
   if (!directory_.empty()) {
     const output::RunDirectory d{directory_};
+    std::filesystem::create_directories(directory_);
+    lock_ = std::make_unique<io::DirLock>(directory_);  // before anything in it is removed (force)
     const std::string toml = output::start_run_directory(d, config_, "Python (oscillon.Simulation)", {}, force);
     log_ = std::make_unique<output::Log>(d.log(), quiet);
     log(fmt::format("oscillon {} ({}): {} grains, {} x {} box, H = {:.3f}, {} stages, Python -> {}", OSC_VERSION,
@@ -37,19 +39,14 @@ Simulation::Simulation(const RunConfig& config, const std::string& directory, bo
 }
 
 std::unique_ptr<Simulation> Simulation::resume(const std::string& directory, bool quiet) {
-  namespace fs = std::filesystem;
   const output::RunDirectory d{directory};
-  if (!fs::exists(d.config_toml())) throw std::runtime_error(directory + " is not a run directory (no config.toml)");
-  const std::string toml = io::read_file(d.config_toml());
-  if (!fs::exists(d.checkpoint()))
-    throw std::runtime_error(directory + " has no checkpoint yet: start it again with force=True");
-  const io::Checkpoint ck = io::read_checkpoint(d.checkpoint());
-  if (ck.config_toml != toml)
-    throw std::runtime_error(d.checkpoint() + " belongs to a different configuration than " + d.config_toml());
+  output::Resumable r = output::open_to_resume(d, "force=True");
+  const io::Checkpoint& ck = r.checkpoint;
   std::unique_ptr<Simulation> s(new Simulation());
-  s->config_ = io::parse_run_file(toml, {}, d.config_toml());
+  s->config_ = std::move(r.config);
   s->directory_ = directory;
   s->quiet_ = quiet;
+  s->lock_ = std::move(r.lock);  // held until the first run ends
   const auto n = static_cast<std::int32_t>(s->config_.stages.size());
   s->engine_ = std::make_unique<sim::Engine>(
       io::restore_engine(ck, sim::geometry_of(s->config_.system),
@@ -71,7 +68,16 @@ void Simulation::rebuild_simulation() {
 void Simulation::open_session() {
   if (directory_.empty() || session_) return;
   const output::RunDirectory d{directory_};
+  if (!lock_) lock_ = std::make_unique<io::DirLock>(directory_);  // io::DirBusy while another process runs it
   const io::Checkpoint ck = io::read_checkpoint(d.checkpoint());
+  const sim::RunPosition& pos = sim_->position();
+  if (ck.position.cycle != pos.cycle || ck.position.stage != pos.stage || ck.time != engine_->time()) {
+    lock_.reset();
+    throw std::runtime_error(fmt::format(
+        "{} was continued by another process since this simulation last ran (its checkpoint is at cycle {}, this "
+        "simulation at cycle {}): open it again with Simulation.resume",
+        directory_, ck.position.cycle, pos.cycle));
+  }
   session_ = std::make_unique<output::Session>(directory_, config_, io::to_toml(config_), false, quiet_,
                                                output::previous_wall_seconds(d));
   session_->restore(ck);
@@ -81,9 +87,11 @@ void Simulation::open_session() {
 }
 
 void Simulation::close_session() {
-  if (!session_) return;
-  session_.reset();
-  rebuild_simulation();
+  if (session_) {
+    session_.reset();
+    rebuild_simulation();
+  }
+  lock_.reset();  // the directory is free for `oscillon resume` until the next run
 }
 
 void Simulation::log(const std::string& msg) {

@@ -25,7 +25,8 @@ class Simulation {
   // unless `force`; `quiet`: no log lines or progress on stderr.
   Simulation(const RunConfig& config, const std::string& directory, bool force, bool quiet);
   // Continues the run of an existing run directory from its last checkpoint, bit for bit as
-  // `oscillon resume` does (the same checks: a run directory, a checkpoint of its configuration).
+  // `oscillon resume` does (the same checks, output::open_to_resume: a run directory nobody else
+  // holds, a checkpoint of its configuration, validated against it).
   static std::unique_ptr<Simulation> resume(const std::string& directory, bool quiet);
 
   enum class Outcome { Finished, Paused, Interrupted };
@@ -33,9 +34,12 @@ class Simulation {
   // cycle in progress first. interrupted() is asked at every cycle boundary; true stops the run
   // there (Outcome::Interrupted, a checkpoint written). With a directory every call ends with a
   // checkpoint and status.json ("stopped" or "finished"), as `oscillon run` does when stopped,
-  // and releases the directory's files (results.h5, trajectory.gsd) until the next run, so that
-  // they can be read, or the run resumed by `oscillon resume`, in between; the next call reopens
-  // them from that checkpoint as a resume does.
+  // and releases the directory's files (results.h5, trajectory.gsd) and its lock
+  // (io::DirLock, held from the constructor or resume to the end of each run) until the next
+  // run, so that they can be read, or the run resumed by `oscillon resume`, in between; the
+  // next call takes the lock again and reopens the files from that checkpoint as a resume does,
+  // and refuses (std::runtime_error) if another process has continued the run meanwhile (the
+  // checkpoint is no longer this simulation's state: open it again with resume).
   // An engine error (sim::SimulationError) is logged, status "failed", and rethrown; the
   // Simulation cannot go on after it.
   Outcome run(std::optional<std::int64_t> cycles, const std::function<bool()>& interrupted);
@@ -83,6 +87,7 @@ class Simulation {
   bool quiet_ = true;
   bool config_changed_while_closed_ = false;
   std::unique_ptr<sim::Engine> engine_;
+  std::unique_ptr<io::DirLock> lock_;          // with a directory: held while session_ is open
   std::unique_ptr<output::Session> session_;  // with a directory
   std::unique_ptr<output::Log> log_;
   std::unique_ptr<sim::Simulation> sim_;

@@ -306,6 +306,58 @@ def test_resume_from_python_continues_bit_for_bit(tmp_path):
         oscillon.Simulation.resume(str(tmp_path / "nothing"))
 
 
+def overlap_grains_0_and_1(checkpoint):
+    """Rewrites a checkpoint (format 2, src/io/checkpoint.cpp: magic, config TOML, position,
+    drive, counters, then r as a count and x, y, z per grain, ..., a CRC-32 at the end) with grain
+    0 put on grain 1 and the checksum made right again: intact as a file, impossible as a state."""
+    import struct
+    import zlib
+    b = bytearray(read_bytes(checkpoint))
+    (toml_len,) = struct.unpack_from("<Q", b, 8)
+    r = 8 + 8 + toml_len + 4 + 8 + 8 + 5 * 8 + 6 * 8 + 3 * 8 + 8   # the first grain's x
+    b[r:r + 24] = b[r + 24:r + 48]
+    b[-4:] = struct.pack("<I", zlib.crc32(bytes(b[:-4])))
+    with open(checkpoint, "wb") as f:
+        f.write(bytes(b))
+
+
+def test_resume_from_python_validates_the_checkpoint_as_the_cli_does(tmp_path):
+    """Simulation.resume checks what it loads as `oscillon resume` does (output::open_to_resume,
+    io::validate_checkpoint): a checkpoint with its checksum right but two grains on one spot is
+    refused by both, naming the overlap, and the directory is left as it was."""
+    d = tmp_path / "run"
+    sim = oscillon.Simulation(tiny_config(), directory=str(d))
+    sim.run(cycles=2)
+    del sim
+    overlap_grains_0_and_1(d / "checkpoint.bin")
+    before = read_bytes(d / "checkpoint.bin")
+    with pytest.raises(RuntimeError, match="(?s)not a state of this run.*overlap"):
+        oscillon.Simulation.resume(str(d))
+    p = cli("resume", str(d), check=False)
+    assert p.returncode != 0 and "overlap" in p.stderr
+    assert read_bytes(d / "checkpoint.bin") == before
+
+
+def test_a_run_directory_has_one_writer(tmp_path):
+    """The Python Simulation holds the directory's lock (io::DirLock) from its start or resume to
+    the end of each run, as `oscillon run` and `resume` do: a second writer is refused meanwhile,
+    and between runs the command line may continue the directory, after which this simulation
+    refuses to write over it."""
+    d = tmp_path / "run"
+    sim = oscillon.Simulation(tiny_config(), directory=str(d))
+    with pytest.raises(RuntimeError, match="in use by another oscillon process"):
+        oscillon.Simulation(tiny_config(), directory=str(d), force=True)
+    sim.run(cycles=2)                                   # the lock is free between runs
+    again = oscillon.Simulation.resume(str(d))
+    p = cli("resume", str(d), check=False)             # refused: the resumed simulation holds it
+    assert p.returncode != 0 and "in use by another oscillon process" in p.stderr
+    del again
+    cli("resume", str(d))                               # the command line finishes it
+    with pytest.raises(RuntimeError, match="continued by another process"):
+        sim.run()
+    assert json.loads((d / "status.json").read_text())["state"] == "finished"
+
+
 def test_the_settle_rule_ends_the_last_stage_in_python_as_in_the_cli(tmp_path):
     """[settle] (src/analysis/settle.hpp): the tiny flat layer's last stage (4 cycles, strobed
     every cycle) settles after 3 flat frames (cycles 4, 5, 6) and the run ends at cycle 7, before
