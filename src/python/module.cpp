@@ -214,6 +214,10 @@ config is checked as a run file is (ConfigError names the key). With a directory
 same run directory as `oscillon run` (config.toml, checkpoint.bin, results.h5, trajectory.gsd,
 status.json, log.txt, images/) and `oscillon resume DIRECTORY` continues it; an existing run
 there is refused unless force=True. quiet=False prints the log and the progress line on stderr.
+One process writes a run directory at a time: the simulation holds the directory's lock (as
+`oscillon run` does) from its start, or resume, to the end of each run() and between runs leaves
+it free, so that `oscillon resume` may continue the directory; a simulation whose directory was
+continued so refuses to run on (open it again with Simulation.resume).
 
 Every call leaves the engine at a cycle boundary (phase 0) except advance_to_phase. The engine
 runs without the GIL. Ctrl-C (KeyboardInterrupt, also in Jupyter) stops the run at the next
@@ -474,7 +478,9 @@ PYBIND11_MODULE(_oscillon, m) {
           },
           "directory"_a, "quiet"_a = true,
           "Continues a run directory (written by `oscillon run` or from Python) from its last checkpoint, bit for "
-          "bit as `oscillon resume` does. Callbacks are not saved: add them again.")
+          "bit as `oscillon resume` does, with its checks: the checkpoint belongs to the directory's "
+          "configuration and is a valid state of it (no overlap, inside the box), and no other process holds "
+          "the directory. Callbacks are not saved: add them again.")
       .def(
           "run", [](PySimulation& s, std::optional<std::int64_t> cycles) { s.run_cycles(cycles); },
           "cycles"_a = py::none(),
