@@ -68,8 +68,9 @@ struct SweepOptions {
 };
 int sweep_command(const SweepOptions& o);
 // `oscillon check SWEEP.toml`: validates every point of a sweep file and prints the axes, the
-// points and the first point's resolved configuration (called by check_command).
-int check_sweep_command(const std::string& sweep_file, const std::vector<std::string>& overrides);
+// first point's summary (run_summary) and the cost of the whole sweep (the sum of the points'
+// estimate_cost); `full`: the first point's resolved run file instead (called by check_command).
+int check_sweep_command(const std::string& sweep_file, const std::vector<std::string>& overrides, bool full);
 
 // oscillon movie DIR [--fps F] [-o OUT] [--no-side]: DIR/movie.mp4 (strobed column density, top
 // view) and, for a quasi-2D box, DIR/movie_side.mp4 (grains, x-z) by python/movie.py and ffmpeg.

@@ -157,7 +157,7 @@ int execute(output::Session& session, sim::Engine& engine, sim::RunPosition pos,
 
 int check_command(const std::string& run_file, const std::vector<std::string>& overrides, bool full) {
   if (!run_file.empty() && fs::is_regular_file(run_file) && sweep::looks_like_sweep_file(io::read_file(run_file)))
-    return check_sweep_command(run_file, overrides);
+    return check_sweep_command(run_file, overrides, full);
   std::vector<std::string> warnings;
   const RunConfig c = read_config(run_file, overrides, &warnings);
   for (const auto& w : warnings) fmt::print(stderr, "warning: {}\n", w);

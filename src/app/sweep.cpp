@@ -51,6 +51,7 @@
 #include <mpi.h>
 #endif
 
+#include "app/check.hpp"
 #include "app/commands.hpp"
 #include "app/python_tools.hpp"
 #include "io/atomic_file.hpp"
@@ -902,7 +903,7 @@ int exit_status(const RunTotals& totals, const Tally& tally, std::size_t total) 
 
 }  // namespace
 
-int check_sweep_command(const std::string& sweep_file, const std::vector<std::string>& overrides) {
+int check_sweep_command(const std::string& sweep_file, const std::vector<std::string>& overrides, bool full) {
   if (!overrides.empty())
     throw io::ConfigError(fmt::format("--set {}: a sweep file's runs are changed in its [base] table and [axes], not "
                                       "with --set",
@@ -910,6 +911,12 @@ int check_sweep_command(const std::string& sweep_file, const std::vector<std::st
                           "");
   const Sweep sweep = sweep::load_sweep_file(sweep_file);
   for (const auto& w : sweep.warnings) fmt::print(stderr, "warning: {}\n", w);
+  const sweep::Point& first = sweep.points.front();
+  if (full) {
+    fmt::print("# sweep file {}: point {} ({}), resolved:\n{}", sweep.source, first.name, sweep.describe(0),
+               first.config_toml);
+    return kExitOk;
+  }
   fmt::print("# sweep file {}: {} point{}, every one checked\n", sweep.source, sweep.points.size(),
              sweep.points.size() == 1 ? "" : "s");
   for (const sweep::Axis& a : sweep.axes)
@@ -925,8 +932,22 @@ int check_sweep_command(const std::string& sweep_file, const std::vector<std::st
                  }
                  return v;
                }());
-  fmt::print("# point {} ({}), resolved:\n", sweep.points.front().name, sweep.describe(0));
-  fmt::print("{}", sweep.points.front().config_toml);
+  fmt::print("{}", run_summary(first.config, fmt::format("point {} ({})", first.name, sweep.describe(0))));
+  // The whole sweep: the same estimate, point by point.
+  double collisions = 0, core_seconds = 0, lo = 0, hi = 0;
+  std::size_t lo_i = 0, hi_i = 0;
+  for (std::size_t i = 0; i < sweep.points.size(); ++i) {
+    const CostEstimate c = estimate_cost(sweep.points[i].config);
+    collisions += c.collisions;
+    core_seconds += c.core_seconds;
+    if (i == 0 || c.core_seconds < lo) lo = c.core_seconds, lo_i = i;
+    if (i == 0 || c.core_seconds > hi) hi = c.core_seconds, hi_i = i;
+  }
+  fmt::print("sweep      about {:.2g} collisions, {:.3g} core-hours for the {} points at their caps, by the same "
+             "estimate\n           (from {:.2g} core-hours at {} to {:.2g} at {});\n"
+             "           with -j N on N cores, about 1/N of that in wall time\n",
+             collisions, core_seconds / 3600.0, sweep.points.size(), lo / 3600.0, sweep.describe(lo_i), hi / 3600.0,
+             sweep.describe(hi_i));
   return kExitOk;
 }
 

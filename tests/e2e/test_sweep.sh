@@ -64,14 +64,19 @@ refused "a zero step is refused" '"drive.Gamma" = "2:0:3"' "the step must not be
 ok=1
 for f in phase-diagram phase-diagram-frictionless; do
   out=$("$OSC" check "$SRC/examples/$f.toml" 2>&1) && grep -q "88 points, every one checked" <<<"$out" \
-    && grep -q "^N = 60000" <<<"$out" && grep -q "^Lx = 100.0" <<<"$out" || { ok=0; echo "$out" | head -5; }
+    && grep -q "^system     60,000 grains in 100.05 x 100.05 sigma" <<<"$out" \
+    && grep -q "core-hours for the 88 points at their caps" <<<"$out" || { ok=0; echo "$out" | head -5; }
+  full=$("$OSC" check "$SRC/examples/$f.toml" --full 2>&1) && grep -q "^N = 60000" <<<"$full" \
+    && grep -q "^Lx = 100.0" <<<"$full" && ! grep -q "every one checked" <<<"$full" || { ok=0; echo "$full" | head -5; }
 done
 [ $ok -eq 1 ] && pass "examples/phase-diagram*.toml: 88 valid points each (Gamma 2..7 x f* 0.2..0.9)" \
   || fail "examples/phase-diagram*.toml do not check"
 
 out=$("$OSC" check "$work/sweep.toml" 2>&1)
-grep -q "4 points, every one checked" <<<"$out" && grep -q "^Gamma = 2.5" <<<"$out" \
-  && pass "oscillon check validates a sweep file" || fail "check of a sweep file: $out"
+grep -q "4 points, every one checked" <<<"$out" && grep -q "^drive      Gamma = 2.5" <<<"$out" \
+  && grep -q "^sweep      about .* core-hours for the 4 points" <<<"$out" && ! grep -q "^\[system\]" <<<"$out" \
+  && pass "oscillon check summarises a sweep file: axes, the first point, the sweep's cost" \
+  || fail "check of a sweep file: $out"
 
 # --- a sweep with -j 2 --------------------------------------------------------------------------------
 "$OSC" sweep "$work/sweep.toml" -o "$work/ref" -j 2 > "$work/ref.out" 2>&1; rc=$?
