@@ -47,6 +47,12 @@ DISPERSION = (1.0, 1.1, 1.32, 0.03)
 BIZON_1998 = ((0.27, 33.3, "f/2"), (0.44, 20.0, "f/2"), (0.38, 25.0, "f/2"),
               (0.47, 33.3, "f/4"), (0.84, 20.0, "f/4"), (0.75, 25.0, "f/4"))
 BIZON_1998_H = 5.42
+# The classifier gives a lattice label (squares, hexagons) only to a lattice of at least this
+# many peaks or holes: a point and its neighbours (kLatticePoints, src/analysis/pattern.cpp). A
+# box of side L holds about (L / lambda)^2 spots of a square pattern of wavelength lambda, so
+# where that is fewer, the label cannot be a lattice whatever the layer does: "box-limited".
+LATTICE_POINTS = 7
+BOX_LIMITED = "†"
 FSTAR_LABEL, GAMMA_LABEL = r"$f^* = f\,\sqrt{H/g}$", r"$\Gamma = A\,(2\pi f)^2/g$"
 from plot_sweep import UNSETTLED  # noqa: E402
 
@@ -74,6 +80,16 @@ class Point:
         self.cycles_done = self.doc.get("cycles_done", 0)
         self.settled_cycle = s.get("settled_cycle")
         self.column_density = arrays.get("column_density")
+        self.L = min(self.doc.get("Lx") or 0.0, self.doc.get("Ly") or 0.0)
+
+    @property
+    def box_limited(self) -> bool:
+        """A finished patterned point whose wavelength leaves fewer than LATTICE_POINTS spots in
+        the box: no lattice label is possible there (its squares or hexagons read disordered or
+        cellular)."""
+        lam = self.wavelength
+        return (self.region is not None and self.pattern != "flat" and bool(lam) and self.L > 0
+                and (self.L / lam) ** 2 < LATTICE_POINTS)
 
     @property
     def collisions_per_grain_cycle(self) -> Optional[float]:
@@ -122,6 +138,8 @@ def _draw_point(ax, q: Point) -> None:
     if q.unsettled:
         ax.scatter([x], [y], marker="o", s=size * 3.2, facecolors="none", edgecolors=UNSETTLED,
                    linewidths=1.0, linestyle="--", zorder=4)
+    if q.box_limited:
+        ax.annotate(BOX_LIMITED, (x, y), xytext=(5, 3), textcoords="offset points", fontsize=9, zorder=6)
 
 
 def boundaries(points: Sequence[Point]) -> List[Tuple[Tuple[float, float], Tuple[float, float], bool]]:
@@ -192,6 +210,9 @@ def phase_diagrams(maps: "OrderedDict[str, List[Point]]", mode: str, out: str) -
              Line2D([], [], ls="", marker=".", color="#bbbbbb", label="not finished"),
              Line2D([], [], color="k", lw=2.2, label="edge of the flat layer"),
              Line2D([], [], color="k", lw=1.0, label="other boundary")]
+    if any(q.box_limited for points in maps.values() for q in points):
+        extra.append(Line2D([], [], ls="", marker=r"$\dagger$", color="k",
+                            label=f"box-limited: under {LATTICE_POINTS} spots of its wavelength fit"))
     _legend(fig, seen, extra)
     pts = next(iter(maps.values()))
     d0 = pts[0].doc if pts and pts[0].doc else {}
@@ -229,7 +250,8 @@ def thumbnails(name: str, points: Sequence[Point], material: str, out: str) -> s
         if q.unsettled or not q.finished:  # a dashed ring inside the frame
             ax.add_patch(Rectangle((ext[0] + 0.04 * w, ext[2] + 0.04 * h), 0.92 * w, 0.92 * h, fill=False,
                                    edgecolor=UNSETTLED if q.unsettled else "#888888", zorder=3, lw=1.4, ls="--"))
-        tag = (q.pattern[:4] if q.pattern else q.state) + (" f/4" if q.response == "f/4" and q.pattern != "flat" else "")
+        tag = ((q.pattern[:4] if q.pattern else q.state) + (" f/4" if q.response == "f/4" and q.pattern != "flat" else "")
+               + (" " + BOX_LIMITED if q.box_limited else ""))
         ax.text(ext[0] + 0.03 * w, ext[3] - 0.04 * h, tag, ha="left", va="top", fontsize=5.5, color=colour,
                 zorder=4, bbox=dict(facecolor="white", edgecolor="none", pad=0.5, alpha=0.75))
     ax.set_xlim(fs[0] - df * 0.6, fs[-1] + df * 0.6)
@@ -240,7 +262,8 @@ def thumbnails(name: str, points: Sequence[Point], material: str, out: str) -> s
     ax.set_ylabel(GAMMA_LABEL)
     done = sum(q.finished for q in points)
     ax.set_title(f"{material}:\nthe final column density of each point (frame: its pattern's colour;\n"
-                 f"dashed red: unsettled, dashed grey: not finished; {done} of {len(points)} finished)", fontsize=9)
+                 f"dashed red: unsettled, dashed grey: not finished; {BOX_LIMITED}: box-limited, under "
+                 f"{LATTICE_POINTS} spots of its wavelength fit;\n{done} of {len(points)} finished)", fontsize=9)
     if image is not None:
         fig.colorbar(image, ax=ax, label="column density / its mean (white: more grains)", shrink=0.85)
     path = os.path.join(out, f"thumbnails-{name}.png")
@@ -353,7 +376,7 @@ ABBREV = {"flat": "F", "stripes": "St", "squares": "Sq", "hexagons": "Hx", "diso
 
 def label_grid(points: Sequence[Point]) -> List[str]:
     """Markdown table: Gamma rows (top: highest) x f* columns, each cell the pattern's
-    abbreviation, '/4' for f/4, '?' unsettled, '·' not finished."""
+    abbreviation, '/4' for f/4, '?' unsettled, '†' box-limited, '·' not finished."""
     fs, gs = grid_of(points)
     at = {(q.p.fstar, q.p.Gamma): q for q in points}
     lines = ["| Γ \\ f* | " + " | ".join(f"{f:g}" for f in fs) + " |",
@@ -366,7 +389,7 @@ def label_grid(points: Sequence[Point]) -> List[str]:
                 cells.append("·" if q is None or not q.finished else "–")
                 continue
             c = ABBREV.get(q.pattern, q.pattern) + ("/4" if q.response == "f/4" and q.pattern != "flat" else "")
-            cells.append(c + ("?" if q.unsettled else ""))
+            cells.append(c + ("?" if q.unsettled else "") + (BOX_LIMITED if q.box_limited else ""))
         lines.append(f"| {g:g} | " + " | ".join(cells) + " |")
     return lines
 
@@ -458,8 +481,9 @@ def report(maps: "OrderedDict[str, List[Point]]", mode: str, figs: Dict[str, str
                   f"{cost['core_hours_fast'][1]:.1f} core-hours at {RATE_FAST:.2g} collisions/s, "
                   f"{cost['core_hours_slow'][0]:.1f}–{cost['core_hours_slow'][1]:.1f} at {RATE_SLOW:.2g}.", "",
                   "Labels (F flat, St stripes, Sq squares, Hx hexagons, D disordered, C cellular, M mixed; "
-                  "/4: f/4 response; ?: unsettled at the cap; –: finished without a label, failed; ·: not "
-                  "finished):", ""]
+                  "/4: f/4 response; ?: unsettled at the cap; †: box-limited, fewer than "
+                  f"{LATTICE_POINTS} spots of its wavelength fit in the box, so no lattice label is possible "
+                  "there; –: finished without a label, failed; ·: not finished):", ""]
         lines += label_grid(points) + ["", "The edge of the flat layer (increasing Γ at each f*):", ""]
         lines += onsets(points) + [""]
         settled = [q.settled_cycle for q in done if q.settle == "settled" and q.settled_cycle is not None]

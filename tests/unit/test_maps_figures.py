@@ -18,10 +18,10 @@ from mapslib import figures, maps  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def point(m, i, g, f, pattern, response="f/2", settle="settled", state="finished"):
+def point(m, i, g, f, pattern, response="f/2", settle="settled", state="finished", wavelength=3.0):
     p = maps.MapPoint(name=f"{m}-{i:04d}", file="x.toml", map=m, point=f"{i:04d}", index=i, Gamma=g, fstar=f)
     doc = {"state": state, "N": 100, "Lx": 10.0, "Ly": 10.0, "H": 2.0, "wall_s": 10.0, "collisions": 1e6,
-           "summary": {"pattern": pattern, "response": response, "settle": settle, "pattern_wavelength": 8.0,
+           "summary": {"pattern": pattern, "response": response, "settle": settle, "pattern_wavelength": wavelength,
                        "H": 2.0, "settled_cycle": 30.0}}
     return figures.Point(p, doc, {"column_density": np.full((10, 10), 5, np.uint8)})
 
@@ -76,6 +76,20 @@ class Tables(unittest.TestCase):
         onsets = figures.onsets(pts)
         self.assertIn("| 0.2 | 3 | 4 (squares, f/4) | 3.5 |", onsets)
         self.assertIn("| 0.3 | 2 | 3 (stripes, f/2) | 2.5 |", onsets)
+
+
+class BoxLimited(unittest.TestCase):
+    """Reference: a lattice label needs 7 peaks or holes (kLatticePoints, src/analysis/pattern.cpp);
+    a 10-sigma box holds (10 / lambda)^2 spots: 6.25 at lambda 4 (box-limited), 7.1 at lambda 3.75
+    (not); a flat point never is."""
+
+    def test_the_flag_and_its_mark_in_the_table(self):
+        pts = [point("frictional", 0, 2.0, 0.2, "disordered", wavelength=4.0),
+               point("frictional", 1, 2.0, 0.3, "squares", wavelength=3.75),
+               point("frictional", 2, 2.0, 0.4, "flat", response="", wavelength=9.0),
+               point("frictional", 3, 2.0, 0.5, "disordered", state="running", wavelength=9.0)]
+        self.assertEqual([q.box_limited for q in pts], [True, False, False, False])
+        self.assertEqual(figures.label_grid(pts)[2], "| 2 | D† | Sq | F | · |")
 
 
 class MeasuredCost(unittest.TestCase):
