@@ -32,7 +32,8 @@ from matplotlib.patches import Rectangle  # noqa: E402
 from paperlib.results import read_digest, read_digest_arrays  # noqa: E402
 from plot_sweep import PATTERNED, STYLE  # noqa: E402  (one set of symbols for every phase diagram)
 
-from .maps import MAPS, Map, MapPoint, RATE_FAST, RATE_SLOW, expected_rate, gamma_ratios, map_cost, measured_rate  # noqa: E402
+from .maps import (MAPS, Map, MapPoint, RATE_FAST, RATE_SLOW, expected_rate, gamma_ratios, least_cycles,  # noqa: E402
+                   map_cost, measured_rate)
 
 DPI = 130
 # Umbanhowar & Swinney, Physica A 288, 344 (2000): the wavelength of the patterns of vibrated
@@ -450,7 +451,7 @@ def cost_left(m: Map, points: Sequence[Point], rate: float) -> Tuple[float, floa
             continue
         s = q.p.settings
         c = expected_rate(q.p, m.mu, q.collisions_per_grain_cycle, ratios)
-        least = s["warm_up"] + s["frames"] * s["strobe_every"] if s["frames"] else s["cycles"]
+        least = least_cycles(s)
         lo += c * s["N"] * max(least - q.cycles_done, 0)
         hi += c * s["N"] * max(s["cycles"] - q.cycles_done, 0)
     return lo / rate / 3600, hi / rate / 3600

@@ -83,7 +83,8 @@ def map_points(m: Map) -> List[MapPoint]:
     settings = {"N": system.get("N", 8900), "Lx": system.get("Lx", 200.0), "Ly": system.get("Ly", 10.0),
                 "cycles": sum(s["cycles"] for s in stages),
                 "warm_up": sum(s["cycles"] for s in stages[:-1]),
-                "frames": settle.get("frames", 0), "strobe_every": every}
+                "frames": settle.get("frames", 0), "strobe_every": every,
+                "parity": settle.get("parity", "strobed")}
     n = len(gammas) * len(fstars)
     width = max(4, len(str(n - 1)))
     out = []
@@ -148,13 +149,22 @@ def expected_rate(p: MapPoint, mu: float, own: Optional[float], ratios: Dict[flo
     return collisions_per_grain_cycle(mu, p.fstar) * ratios.get(p.Gamma, 1.0)
 
 
+def least_cycles(settings: Dict[str, float]) -> float:
+    """The fewest cycles the settle rule lets a point run: the warm-up, then its window (frames x
+    strobe_every, twice that with settle.parity = "best": frames of one parity out of 2 x frames);
+    the cap without the rule."""
+    s = settings
+    if not s["frames"]:
+        return s["cycles"]
+    return s["warm_up"] + s["frames"] * s["strobe_every"] * (2 if s.get("parity") == "best" else 1)
+
+
 def point_cost(p: MapPoint, mu: float) -> Tuple[float, float]:
-    """Collisions of point p at the fewest cycles the settle rule allows (warm-up + frames x
-    strobe_every) and at the cap."""
+    """Collisions of point p at the fewest cycles the settle rule allows (least_cycles) and at
+    the cap."""
     s = p.settings
     c = collisions_per_grain_cycle(mu, p.fstar) * s["N"]
-    least = s["warm_up"] + s["frames"] * s["strobe_every"] if s["frames"] else s["cycles"]
-    return c * least, c * s["cycles"]
+    return c * least_cycles(s), c * s["cycles"]
 
 
 def map_cost(m: Map) -> dict:

@@ -209,8 +209,12 @@ std::string run_summary(const RunConfig& config, const std::string& source) {
   }
   if (config.settle.frames > 0)
     out += fmt::format("settle     the last stage ends once the pattern label and wavelength (within {:g}%) have been "
-                       "stable over {} strobed frames; its {} cycles are the cap (the cost below is the cap's)\n",
-                       100.0 * config.settle.wavelength_tol, config.settle.frames, grouped(config.stages.back().cycles));
+                       "stable over {} strobed frames{}; its {} cycles are the cap (the cost below is the cap's)\n",
+                       100.0 * config.settle.wavelength_tol, config.settle.frames,
+                       config.settle.parity == SettleParity::Best
+                           ? " of one cycle parity (of the last 2 x frames, the parity with the larger signal-to-noise)"
+                           : "",
+                       grouped(config.stages.back().cycles));
 
   const CostEstimate cost = estimate_cost(config);
   const double t = cost.core_seconds;

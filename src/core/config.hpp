@@ -86,10 +86,18 @@ struct OutputSpec {
 // The settle rule (analysis/settle.hpp): the last stage ends before its `cycles` (then the cap)
 // once the pattern label and wavelength of its strobed frames have been stable over `frames`
 // consecutive frames. Used by the phase-diagram maps (docs/phase-diagrams.md).
+// Which frames the rule looks at: all of them as strobed, or (Best: strobed every cycle) the
+// cycles of one parity, the one whose frames show the pattern better. A period-doubled (f/4)
+// pattern is at full contrast every other cycle and near its node on the cycles between, where
+// it reads flat: a strobe every 2 cycles sees it or not by the parity of the layer's flight.
+enum class SettleParity { Strobed, Best };
+
 struct SettleSpec {
   std::int64_t frames = 0;      // consecutive strobed frames of the last stage; 0 = off
   double wavelength_tol = 0.1;  // allowed relative spread of the wavelength over them:
                                 // max |lambda_i - median| <= wavelength_tol * median
+  SettleParity parity = SettleParity::Strobed;  // Best: `frames` frames of one parity, out of
+                                                // the last 2 x frames (strobe_every = 1)
 };
 
 struct RunConfig {

@@ -283,6 +283,7 @@ const std::vector<Key<SettleSpec>>& settle_keys() {
   static const std::vector<Key<SettleSpec>> keys = {
       integer("frames", &SettleSpec::frames, closed(0, limits::kMaxCycles)),
       number("wavelength_tol", &SettleSpec::wavelength_tol, open_closed(0, 1)),
+      choice("parity", &SettleSpec::parity, {{"strobed", SettleParity::Strobed}, {"best", SettleParity::Best}}),
   };
   return keys;
 }
@@ -858,15 +859,24 @@ void check_feasible(const RunConfig& c, const Reader& r) {
 
   // The settle rule needs its frames within the last stage (strobed on cycles c with
   // c % strobe_every == 0, c counted from the run's start), or it could never be met.
+  // With settle.parity = "best" the frames are every cycle's, and the window is 2 x frames.
   if (c.settle.frames > 0) {
+    const bool best = c.settle.parity == SettleParity::Best;
+    if (best && c.output.strobe_every != 1)
+      refuse("settle.parity",
+             fmt::format("settle.parity = \"best\" compares the frames of even and odd cycles: it needs "
+                         "output.strobe_every = 1, not {}",
+                         c.output.strobe_every));
     const Stage& last = c.stages.back();
     const std::int64_t start = total - last.cycles, every = c.output.strobe_every;
     const std::int64_t strobed = (total - 1) / every - (start - 1 + every) / every + 1;
-    if (c.settle.frames > strobed)
+    const std::int64_t needed = best ? 2 * c.settle.frames : c.settle.frames;
+    if (needed > strobed)
       refuse("settle.frames",
-             fmt::format("settle.frames = {} strobed frames cannot fit the last stage '{}': its {} cycles hold {} "
+             fmt::format("settle.frames = {} {}cannot fit the last stage '{}': its {} cycles hold {} "
                          "frames (output.strobe_every = {}); allowed at most {}, or lengthen the stage",
-                         c.settle.frames, last.name, last.cycles, strobed, every, strobed));
+                         c.settle.frames, best ? "frames of one parity (2 x frames strobed frames) " : "strobed frames ",
+                         last.name, last.cycles, strobed, every, best ? strobed / 2 : strobed));
   }
 
   // The grains fit: under a lid, the lattice sites between plate and lid at t = 0.

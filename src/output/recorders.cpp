@@ -205,7 +205,7 @@ void StrobeRecorder::on_sample(const sim::Engine& e, const sim::Context& ctx, co
   // The rule watches the run's last stage (the current configuration's: a mid-run change that
   // splits it, sim/simulation.hpp, starts the count afresh in its new last part).
   if (ctx.position.stage + 1 == static_cast<std::int32_t>(ctx.config.stages.size()))
-    settle_.add({pat.type, pat.wavelength});
+    settle_.add({pat.type, pat.wavelength, ctx.position.cycle, pat.snr});
 }
 
 std::string StrobeRecorder::save_state() const { return save_rows(all_series(*this)); }
@@ -221,18 +221,20 @@ void StrobeRecorder::restore_state(std::string_view state) {
     response_.add(static_cast<std::int64_t>(cycle.read_row(i).at(0)), cd.read_row(i), false);
   // The settle rule's window: the last stored frames of the settle stage, oldest first.
   settle_.reset();
-  const auto window = static_cast<hsize_t>(std::max<std::int64_t>(settle_.rule().frames, 0));
+  const auto window = static_cast<hsize_t>(analysis::window_length(settle_.rule()));
   const auto column = [&](const char* name) -> const io::H5Series& {
     return scalars_.at(static_cast<std::size_t>(std::find(names_.begin(), names_.end(), name) - names_.begin()));
   };
-  const io::H5Series &stage = column("stage"), &pattern = column("pattern"), &wavelength = column("pattern_wavelength");
+  const io::H5Series &stage = column("stage"), &pattern = column("pattern"), &wavelength = column("pattern_wavelength"),
+                     &snr = column("snr");
   hsize_t first = stage.size();
   while (first > 0 && stage.size() - first < window &&
          static_cast<std::int32_t>(stage.read_row(first - 1).at(0)) == settle_stage_)
     --first;
   for (hsize_t i = first; i < stage.size(); ++i)
     settle_.add({static_cast<analysis::PatternType>(static_cast<int>(pattern.read_row(i).at(0))),
-                 wavelength.read_row(i).at(0)});
+                 wavelength.read_row(i).at(0), static_cast<std::int64_t>(cycle.read_row(i).at(0)),
+                 snr.read_row(i).at(0)});
 }
 
 // --- TrajectoryWriter -------------------------------------------------------------------------

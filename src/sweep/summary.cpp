@@ -154,23 +154,38 @@ void measure_results(const std::string& results_path, const RunConfig& config, P
   const std::vector<double> pattern = read_or_empty(f, "strobe/pattern");
   s.settle_frames = config.settle.frames;
   s.settle_wavelength_tol = config.settle.frames > 0 ? config.settle.wavelength_tol : kNaN;
+  const bool last_stage = k + 1 == static_cast<std::int64_t>(config.stages.size());
+  std::vector<analysis::SettleFrame> frames;  // the last stage's, for the settle rule
+  if (config.settle.frames > 0 && last_stage) {
+    const std::vector<double> wavelength = read_or_empty(f, "strobe/pattern_wavelength");
+    const std::vector<double> cycle = read_or_empty(f, "strobe/cycle");
+    const std::vector<double> snr = read_or_empty(f, "strobe/snr");
+    for (const std::size_t i : sel)
+      frames.push_back({static_cast<analysis::PatternType>(static_cast<int>(pattern.at(i))), wavelength.at(i),
+                        static_cast<std::int64_t>(cycle.at(i)), i < snr.size() ? snr[i] : kNaN});
+  }
   if (config.settle.frames > 0) {
-    if (k + 1 == static_cast<std::int64_t>(config.stages.size())) {
-      const std::vector<double> wavelength = read_or_empty(f, "strobe/pattern_wavelength");
-      const std::vector<double> cycle = read_or_empty(f, "strobe/cycle");
-      std::vector<analysis::SettleFrame> frames;
-      for (const std::size_t i : sel)
-        frames.push_back({static_cast<analysis::PatternType>(static_cast<int>(pattern.at(i))), wavelength.at(i)});
+    if (last_stage) {
       const std::ptrdiff_t at = analysis::settled_at(frames, config.settle);
       if (at >= 0) {
         s.settle = "settled";
-        s.settled_cycle = static_cast<std::int64_t>(cycle.at(sel[static_cast<std::size_t>(at)]));
+        s.settled_cycle = frames[static_cast<std::size_t>(at)].cycle;
       }
     }
     if (s.settle.empty()) s.settle = s.state == "finished" ? "unsettled" : "not yet";
   }
-  const std::size_t n_frames = config.settle.frames > 0 ? static_cast<std::size_t>(config.settle.frames) : kSummaryFrames;
-  if (sel.size() > n_frames) sel.erase(sel.begin(), sel.end() - static_cast<std::ptrdiff_t>(n_frames));
+  // The window measured: the settle rule's (its last window, and with parity "best" the frames of
+  // the parity it looks at), else the last kSummaryFrames frames.
+  const std::size_t n_frames = config.settle.frames > 0 ? analysis::window_length(config.settle) : kSummaryFrames;
+  if (sel.size() > n_frames) {
+    sel.erase(sel.begin(), sel.end() - static_cast<std::ptrdiff_t>(n_frames));
+    frames.erase(frames.begin(), frames.end() - std::min(frames.size(), n_frames));
+  }
+  if (config.settle.frames > 0 && last_stage && config.settle.parity == SettleParity::Best) {
+    std::vector<std::size_t> kept;
+    for (const std::size_t q : analysis::best_parity(frames)) kept.push_back(sel.at(q));
+    sel = kept;
+  }
   s.frames = static_cast<std::int64_t>(sel.size());
   if (sel.empty()) {
     s.note = "no strobed frames yet";
@@ -200,11 +215,10 @@ void measure_results(const std::string& results_path, const RunConfig& config, P
   s.psi6 = mean_of(f.read_double("strobe/psi6"), sel);
   s.contrast = mean_of(f.read_double("strobe/contrast"), sel);
 
-  // f/2 or f/4: frames 2 cycles apart alike or inverted.
+  // f/2 or f/4: frames 2 cycles apart alike or inverted (pairs of the window 2 cycles apart).
   s.frame_correlation = kNaN;
   const std::int64_t every = config.output.strobe_every;
   if ((every == 1 || every == 2) && f.exists("strobe/column_density")) {
-    const std::size_t lag = static_cast<std::size_t>(2 / every);
     const std::vector<double> cycle = f.read_double("strobe/cycle");
     io::H5Series cd = io::H5Series::open(f, "strobe/column_density");
     std::map<std::size_t, std::vector<double>> field;
@@ -215,13 +229,15 @@ void measure_results(const std::string& results_path, const RunConfig& config, P
     };
     double sum = 0;
     int pairs = 0;
-    for (std::size_t q = 0; q + lag < sel.size(); ++q) {
-      const std::size_t i = sel[q], j = sel[q + lag];
-      if (cycle.at(j) - cycle.at(i) != 2.0 || j >= cd.size()) continue;
-      const double c = analysis::pearson_correlation(row(i), row(j));
-      if (std::isnan(c)) continue;
-      sum += c;
-      ++pairs;
+    for (std::size_t q = 0; q < sel.size(); ++q) {
+      for (std::size_t r = q + 1; r < sel.size() && r <= q + 2; ++r) {
+        const std::size_t i = sel[q], j = sel[r];
+        if (cycle.at(j) - cycle.at(i) != 2.0 || j >= cd.size()) continue;
+        const double c = analysis::pearson_correlation(row(i), row(j));
+        if (std::isnan(c)) continue;
+        sum += c;
+        ++pairs;
+      }
     }
     if (pairs > 0) s.frame_correlation = sum / pairs;
   }

@@ -160,5 +160,70 @@ print(all(np.array_equal(a['strobe/' + k][()], b['strobe/' + k][()], equal_nan=T
 grep -q '"settle": "settled"' "$work/stop/r/status.json" && pass "stopped and resumed: settled" \
   || fail "stopped and resumed: $(cat "$work/stop/r/status.json")"
 
+# --- settle.parity = "best" (settle.hpp, Parity): the same layer, the rule on one cycle parity --------
+sed -e 's/^"settle.wavelength_tol" = .*$/"settle.parity" = ["best"]/' -e 's/^frames = 6$/frames = 4/' \
+  "$work/sweep.toml" > "$work/parity.toml"
+nice -n 19 "$OSC" sweep "$work/parity.toml" -o "$work/par" --no-plots > "$work/parity.log" 2>&1 \
+  && pass "a sweep with settle.parity = best finished" || fail "parity sweep: $(tail -5 "$work/parity.log")"
+cat > "$work/check_parity.py" <<'PY'
+import csv, json, sys
+import h5py, numpy as np
+d, = sys.argv[1:]
+def settled(labels, lams):
+    if len(set(labels)) != 1: return False
+    if labels[0] == 0: return True
+    lams = np.asarray(lams)
+    if not np.all(np.isfinite(lams) & (lams > 0)): return False
+    med = np.median(lams)
+    return np.max(np.abs(lams - med)) <= 0.1 * med
+with h5py.File(f"{d}/points/0000/results.h5", "r") as f:
+    last = f["strobe/stage"][()] == 1
+    lab = [int(x) for x in f["strobe/pattern"][()][last]]
+    lam = f["strobe/pattern_wavelength"][()][last]
+    cyc = [int(c) for c in f["strobe/cycle"][()][last]]
+    snr = f["strobe/snr"][()][last]
+    done = len(f["timeseries/stage"][()])
+n, at = 4, None
+for i in range(2 * n - 1, len(lab)):  # windows of 2n frames; the parity of larger median snr
+    w = range(i - 2 * n + 1, i + 1)
+    med = {p: np.median([snr[j] for j in w if cyc[j] % 2 == p]) for p in (0, 1)}
+    p = 1 - cyc[i] % 2 if med[1 - cyc[i] % 2] > med[cyc[i] % 2] else cyc[i] % 2
+    pick = [j for j in w if cyc[j] % 2 == p]
+    if settled([lab[j] for j in pick], [lam[j] for j in pick]):
+        at = i
+        break
+row = next(csv.DictReader(open(f"{d}/summary.csv")))
+status = json.load(open(f"{d}/points/0000/status.json"))
+print(f"frames every cycle {cyc}, labels {lab}, snr {np.round(snr, 1).tolist()}: rule first met at frame {at}; "
+      f"{done} cycles; summary settled_cycle {row['settled_cycle']}, frames {row['frames']}")
+ok = (at is not None and done == cyc[at] + 1 and int(row["settled_cycle"]) == cyc[at]
+      and row["settle"] == "settled" and status.get("settle") == "settled" and int(row["frames"]) == n)
+sys.exit(0 if ok else 1)
+PY
+res=$("$PY" "$work/check_parity.py" "$work/par" 2>&1) \
+  && pass "parity best: the run ends at the first window whose better parity meets the rule; the summary measures those $(echo 4) frames" \
+  || fail "parity best: $res"
+echo "$res" | head -2
+# stopped part way and resumed: the window (with each frame's cycle and snr) is rebuilt from results.h5
+nice -n 19 "$OSC" run "$work/par/points/0000/config.toml" -o "$work/stop/p" --quiet > "$work/stopp.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  c=$("$PY" -c "import json,sys
+try: print(json.load(open(sys.argv[1]))['cycle'])
+except Exception: print(-1)" "$work/stop/p/status.json" 2>/dev/null)
+  [ "${c:--1}" -ge 6 ] && break
+  sleep 0.05
+done
+kill -TERM $pid 2>/dev/null
+wait $pid
+[ $? -eq 3 ] && { nice -n 19 "$OSC" resume "$work/stop/p" --quiet > "$work/stopp2.log" 2>&1 || fail "resume: $(tail -2 "$work/stopp2.log")"; }
+cmp -s "$work/stop/p/checkpoint.bin" "$work/par/points/0000/checkpoint.bin" \
+  && pass "parity best, stopped and resumed: checkpoint.bin bit for bit, ended at the same cycle" \
+  || fail "parity best, stopped and resumed: checkpoint.bin differs"
+sed 's/^strobe_every = 1$/strobe_every = 2/' "$work/parity.toml" > "$work/parity-bad.toml"
+"$OSC" check "$work/parity-bad.toml" > "$work/pbad.txt" 2>&1
+[ $? -eq 2 ] && grep -q 'settle.parity = "best" compares the frames of even and odd cycles' "$work/pbad.txt" \
+  && pass "parity best with strobe_every = 2 refused (2)" || fail "parity best, strobe_every 2: $(cat "$work/pbad.txt")"
+
 e2e_on_failure() { cat "$work/sweep.log"; }
 e2e_finish

@@ -111,3 +111,62 @@ TEST(Settle, TheTrackerForgetsWhatLiesBeforeItsWindow) {
 }
 
 }  // namespace
+
+// --- settle.parity = "best" (settle.hpp, Parity) ---------------------------------------------------
+// Frames strobed every cycle, as an f/4 pattern gives them (the (6, 0.8) map point, measured):
+// stripes of lambda 21 at snr 6 on one parity, "flat" at snr 1.8 on the other.
+std::vector<SettleFrame> period_doubled(int cycles, int first_cycle, int contrast_parity) {
+  std::vector<SettleFrame> f;
+  for (int c = first_cycle; c < first_cycle + cycles; ++c)
+    f.push_back(c % 2 == contrast_parity ? SettleFrame{St, 21.0, c, 6.0} : SettleFrame{F, 20.5, c, 1.8});
+  return f;
+}
+
+SettleSpec best_parity_rule(int frames) {
+  SettleSpec s = rule(frames);
+  s.parity = osc::SettleParity::Best;
+  return s;
+}
+
+TEST(SettleParity, AnF4PatternIsSeenAtItsContrastParityWhicheverThatIs) {
+  // Reference: n frames of the parity of larger median snr, out of the last 2n: with n = 3 the
+  // first full window is frames 0..5, and its odd (or even) frames are stripes of one wavelength.
+  for (int parity : {0, 1}) {
+    const auto frames = period_doubled(12, 20, parity);
+    EXPECT_EQ(settled_at(frames, best_parity_rule(3)), 5) << "contrast on parity " << parity;
+    EXPECT_EQ(tracker_settles_at(frames, best_parity_rule(3)), 5);
+    const auto pick = osc::analysis::best_parity(std::span(frames).subspan(0, 6));
+    ASSERT_EQ(pick.size(), 3u);
+    for (std::size_t q : pick) EXPECT_EQ(frames[q].label, St);
+  }
+  // The same frames under the strobed rule never settle (labels alternate), and one parity alone
+  // (a strobe every 2 cycles) settles as what it happens to see: flat on the node parity.
+  EXPECT_EQ(settled_at(period_doubled(12, 20, 1), rule(3)), -1);
+  std::vector<SettleFrame> even;
+  for (const auto& f : period_doubled(12, 20, 1))
+    if (f.cycle % 2 == 0) even.push_back(f);
+  ASSERT_EQ(settled_at(even, rule(3)), 2);
+  EXPECT_EQ(even[2].label, F);
+}
+
+TEST(SettleParity, AnF2PatternSettlesAtEitherParityAndATieTakesTheLastFramesParity) {
+  // f/2: the pattern at every cycle (complementary frames, the same label and wavelength).
+  std::vector<SettleFrame> frames;
+  for (int c = 0; c < 8; ++c) frames.push_back({Sq, 33.0, c, 5.0});
+  EXPECT_EQ(settled_at(frames, best_parity_rule(3)), 5);
+  const auto pick = osc::analysis::best_parity(std::span(frames).subspan(0, 6));  // tie: cycle 5's parity
+  ASSERT_EQ(pick.size(), 3u);
+  EXPECT_EQ(frames[pick[0]].cycle % 2, 1);
+}
+
+TEST(SettleParity, TheParityIsChosenPerWindowSoAPhaseSlipIsFollowed) {
+  // The layer's flight changes parity at cycle 24 (a phase kink passing): before it the pattern
+  // shows on even cycles (20, 22), from it on odd ones. Every window holding the slip has at most
+  // two stripes frames of one parity (e.g. cycles 22..27: even St F F, odd F St St), so none
+  // settles until the window (cycles 24..29, frames 4..9) lies after the slip.
+  auto frames = period_doubled(4, 20, 0);
+  const auto after = period_doubled(10, 24, 1);
+  frames.insert(frames.end(), after.begin(), after.end());
+  EXPECT_EQ(settled_at(frames, best_parity_rule(3)), 9);
+  EXPECT_EQ(tracker_settles_at(frames, best_parity_rule(3)), 9);
+}

@@ -358,8 +358,22 @@ TEST(run_file, SettleKeys) {
   error_of(two_stages + "[settle]\nframes = -1\n", {"settle.frames", "allowed"});
   error_of(two_stages + "[settle]\nwavelength_tol = 0\n", {"settle.wavelength_tol = 0", "allowed (0, 1]"});
   error_of(two_stages + "[settle]\nwavelength_tol = 1.5\n", {"settle.wavelength_tol", "allowed (0, 1]"});
-  error_of(two_stages + "[settle]\nframe = 3\n", {"unknown key 'settle.frame'", "frames, wavelength_tol"});
+  error_of(two_stages + "[settle]\nframe = 3\n", {"unknown key 'settle.frame'", "frames, wavelength_tol, parity"});
   error_of(two_stages + "[settle]\nframes = 2.5\n", {"settle.frames must be an integer"});
+
+  // parity = "best": frames every cycle (strobe_every = 1), the window 2 x frames of them.
+  EXPECT_EQ(on.settle.parity, osc::SettleParity::Strobed);
+  EXPECT_EQ(to_toml(on).find("parity = \"strobed\"") != std::string::npos, true);
+  const std::string every_cycle = "[output]\nstrobe_every = 1\n[[stage]]\ncycles = 10\n[[stage]]\nname = \"measure\"\ncycles = 30\n";
+  const RunConfig best = parse(every_cycle + "[settle]\nframes = 15\nparity = \"best\"\n");
+  EXPECT_EQ(best.settle.parity, osc::SettleParity::Best);  // 30 frames: 15 of each parity
+  EXPECT_EQ(parse(to_toml(best)).settle.parity, osc::SettleParity::Best);
+  error_of(every_cycle + "[settle]\nframes = 16\nparity = \"best\"\n",
+           {"settle.frames = 16 frames of one parity", "30 cycles hold 30 frames", "allowed at most 15"});
+  error_of(two_stages + "[settle]\nframes = 5\nparity = \"best\"\n",
+           {"settle.parity = \"best\"", "output.strobe_every = 1, not 2"});
+  EXPECT_EQ(error_key(two_stages + "[settle]\nframes = 5\nparity = \"best\"\n"), "settle.parity");
+  error_of(every_cycle + "[settle]\nframes = 5\nparity = \"odd\"\n", {"settle.parity = \"odd\" is not allowed", "\"strobed\" | \"best\""});
 }
 
 // ---- refusals ----------------------------------------------------------------------------------

@@ -173,6 +173,9 @@ class MapFiles(unittest.TestCase):
             self.assertEqual(pts[87].name, f"{m.name}-0087")
             self.assertEqual(pts[0].settings["cycles"], 120)
             self.assertEqual(pts[0].settings["frames"], 10)
+            # 20 warm-up cycles + 10 frames of one parity out of 20 strobed every cycle
+            self.assertEqual(pts[0].settings["parity"], "best")
+            self.assertEqual(maps.least_cycles(pts[0].settings), 40)
 
     def test_cost_quoted_in_the_docs(self):
         fr, fl = (maps.map_cost(m) for m in maps.MAPS["full"])
