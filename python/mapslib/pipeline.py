@@ -24,7 +24,7 @@ from .maps import MAPS, Map, MapPoint, RATE_FAST, expected_rate, gamma_ratios, m
 
 # summary.csv columns kept in a digest (docs/outputs.md "summary.csv and summary.h5")
 SUMMARY_TEXT = ("state", "pattern", "response", "settle")
-SUMMARY_NUMBERS = ("Gamma", "fstar", "A", "f", "H", "grains_mu", "plate_mu", "stage", "frames",
+SUMMARY_NUMBERS = ("Gamma", "fstar", "A", "f", "H", "grains_mu", "plate_mu", "stage", "frames", "last_frame_cycle",
                    "pattern_fraction", "frame_correlation", "pattern_wavelength", "wavelength",
                    "amplitude", "amplitude_std", "psi2", "psi4", "psi6", "contrast",
                    "collisions_per_grain", "rot_trans_ratio", "cycles_done", "cycles",
@@ -136,7 +136,14 @@ class MapPipeline(Pipeline):
                              "pattern": st["pattern"][last].astype(int).tolist(),
                              "pattern_wavelength": st["pattern_wavelength"][last].tolist()}
             if st.column_density is not None and len(st.column_density):
-                arrays["column_density"] = for_display(st.column_density[-1])
-                doc["column_density_cycle"] = int(st["cycle"][-1])
+                # the last frame the summary measured (with settle.parity "best": of its parity,
+                # so that an f/4 pattern is shown, not its node), else the last one
+                want = (doc["summary"] or {}).get("last_frame_cycle")
+                i = len(st.column_density) - 1
+                hits = np.nonzero(st["cycle"][:len(st.column_density)] == want)[0] if want is not None else []
+                if len(hits):
+                    i = int(hits[-1])
+                arrays["column_density"] = for_display(st.column_density[i])
+                doc["column_density_cycle"] = int(st["cycle"][i])
                 doc["grid"] = float(st.attrs.get("grid", 1.0))
         return doc, arrays

@@ -92,6 +92,7 @@ const std::vector<Column>& columns() {
       {"plate_mu", "1", [](const S& s) -> Cell { return s.plate_mu; }},
       {"stage", "1", [](const S& s) -> Cell { return s.stage; }},
       {"frames", "1", [](const S& s) -> Cell { return s.frames; }},
+      {"last_frame_cycle", "1", [](const S& s) -> Cell { return s.last_frame_cycle; }},
       {"pattern", "", [](const S& s) -> Cell { return s.pattern; }},
       {"pattern_fraction", "1", [](const S& s) -> Cell { return s.pattern_fraction; }},
       {"response", "", [](const S& s) -> Cell { return s.response; }},
@@ -187,6 +188,7 @@ void measure_results(const std::string& results_path, const RunConfig& config, P
     sel = kept;
   }
   s.frames = static_cast<std::int64_t>(sel.size());
+  if (!sel.empty()) s.last_frame_cycle = static_cast<std::int64_t>(read_or_empty(f, "strobe/cycle").at(sel.back()));
   if (sel.empty()) {
     s.note = "no strobed frames yet";
     return;

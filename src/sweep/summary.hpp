@@ -6,7 +6,9 @@
 // Measured on the strobed frames of the point's last stage (the measurement stage; of a run
 // that has not reached it, the latest stage with frames): the last min(10, n) frames, the
 // paper's Fig. 1 rule; with the settle rule on ([settle], analysis/settle.hpp) the last
-// min(settle.frames, n): the window over which the pattern settled.
+// min(settle.frames, n): the window over which the pattern settled (settle.parity "best": the
+// frames of its parity among the last 2 x settle.frames; last_frame_cycle says which, as the
+// cycle of the last frame measured).
 //   settle               "" (rule off), "settled" (the rule holds at some frame of the last
 //                        stage: analysis::settled_at on its frames), "unsettled" (the run
 //                        finished, i.e. reached the cap, without it), "not yet" (still running)
@@ -46,6 +48,7 @@ struct PointSummary {
   double grains_e0 = 0, grains_beta0 = 0, grains_mu = 0, plate_mu = 0;
   std::int64_t stage = -1;     // the stage measured; -1 without frames
   std::int64_t frames = 0;     // strobed frames measured
+  std::int64_t last_frame_cycle = -1;  // the run cycle of the last of them (-1: none)
   std::string pattern;         // "" without frames
   double pattern_fraction = 0;
   std::string response;
