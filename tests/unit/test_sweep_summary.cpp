@@ -36,6 +36,7 @@ struct Frame {
   int pattern;
   double amplitude;
   double sign;  // column density = 5 + sign cos(2 pi x / 5)
+  double snr = 0;
 };
 
 constexpr int kNx = 10, kNy = 10;
@@ -53,7 +54,7 @@ void write_results(const std::string& path, const std::vector<Frame>& frames, co
   auto st = [&](const std::string& name) { return H5Series::create(f, "strobe/" + name, {}, "1"); };
   H5Series s_stage = st("stage"), s_cycle = st("cycle"), s_pattern = st("pattern"), s_amp = st("amplitude"),
            s_wl = st("wavelength"), s_pwl = st("pattern_wavelength"), s_p2 = st("psi2"), s_p4 = st("psi4"),
-           s_p6 = st("psi6"), s_contrast = st("contrast");
+           s_p6 = st("psi6"), s_contrast = st("contrast"), s_snr = st("snr");
   H5Series cd = H5Series::create(f, "strobe/column_density", {kNy, kNx}, "grains per cell");
   for (const Frame& fr : frames) {
     s_stage.append({static_cast<double>(fr.stage)});
@@ -66,6 +67,7 @@ void write_results(const std::string& path, const std::vector<Frame>& frames, co
     s_p4.append({0.9});
     s_p6.append({0.2});
     s_contrast.append({50.0});
+    s_snr.append({fr.snr});
     std::vector<double> field;
     for (int y = 0; y < kNy; ++y)
       for (int x = 0; x < kNx; ++x) field.push_back(5.0 + fr.sign * std::cos(2 * std::numbers::pi * x / 5.0));
@@ -162,6 +164,39 @@ TEST_F(SweepSummary, SettleColumnsFollowTheRuleOnTheLastStage) {
   EXPECT_NE(csv.find(",cycles,settle,settle_frames,settle_wavelength_tol,settled_cycle,wall_s\n"), std::string::npos)
       << csv;
   EXPECT_NE(csv.find(",settled,4,0.1,24,"), std::string::npos) << csv;
+}
+
+TEST_F(SweepSummary, WithParityBestTheWindowIsTheFramesOfTheBetterParity) {
+  // Reference: settle.hpp, Parity. Stage 1 strobed every cycle (cycles 6 ... 29) as an f/4
+  // pattern gives it: stripes (1) at snr 6 on even cycles, inverted every 2 cycles; "flat" at snr
+  // 1.8 on odd ones. With 4 frames of one parity out of 8, the rule first holds at the first
+  // full window, cycles 6 ... 13 (its even frames 6, 8, 10, 12): settled at the frame of cycle 13,
+  // the window's last; the summary measures the last window's even
+  // frames (22 ... 28): stripes, 4 frames, the last at cycle 28, f/4.
+  std::vector<Frame> f;
+  for (int c = 0; c < 6; ++c) f.push_back({0, c, 0, 1.0, 1.0, 1.0});
+  for (int c = 6; c < 30; ++c)
+    f.push_back(c % 2 == 0 ? Frame{1, c, 1, 2.0, (c / 2) % 2 ? -1.0 : 1.0, 6.0} : Frame{1, c, 0, 0.1, 0.0, 1.8});
+  write_results(file("results.h5"), f, stages_of_cycles());
+  osc::RunConfig config = sweep.points[0].config;
+  config.output.strobe_every = 1;
+  config.settle.frames = 4;
+  config.settle.parity = osc::SettleParity::Best;
+  PointSummary s;
+  s.state = "finished";
+  osc::sweep::measure_results(file("results.h5"), config, s);
+  EXPECT_EQ(s.settle, "settled");
+  EXPECT_EQ(s.settled_cycle, 13);
+  EXPECT_EQ(s.frames, 4);
+  EXPECT_EQ(s.last_frame_cycle, 28);
+  EXPECT_EQ(s.pattern, "stripes");
+  EXPECT_EQ(s.response, "f/4");
+  config.settle.parity = osc::SettleParity::Strobed;  // every frame: the labels alternate
+  PointSummary t;
+  t.state = "finished";
+  osc::sweep::measure_results(file("results.h5"), config, t);
+  EXPECT_EQ(t.settle, "unsettled");
+  EXPECT_EQ(t.last_frame_cycle, 29);
 }
 
 TEST_F(SweepSummary, AnInvertedPatternAfterTwoCyclesIsF4) {
