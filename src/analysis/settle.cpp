@@ -27,20 +27,21 @@ bool window_settled(std::span<const SettleFrame> window, double wavelength_tol) 
 
 std::vector<std::size_t> best_parity(std::span<const SettleFrame> window) {
   if (window.empty()) return {};
+  const auto parity_of = [](const SettleFrame& f) -> std::int64_t { return ((f.cycle % 2) + 2) % 2; };
   const auto median_snr = [&](std::int64_t parity) {
     std::vector<double> v;
     for (const SettleFrame& f : window)
-      if (((f.cycle % 2) + 2) % 2 == parity && !std::isnan(f.snr)) v.push_back(f.snr);
+      if (parity_of(f) == parity && !std::isnan(f.snr)) v.push_back(f.snr);
     if (v.empty()) return -1.0;
     std::sort(v.begin(), v.end());
     const std::size_t n = v.size();
     return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
   };
-  const std::int64_t last = ((window.back().cycle % 2) + 2) % 2, other = 1 - last;
+  const std::int64_t last = parity_of(window.back()), other = 1 - last;
   const std::int64_t parity = median_snr(other) > median_snr(last) ? other : last;
   std::vector<std::size_t> out;
   for (std::size_t i = 0; i < window.size(); ++i)
-    if (((window[i].cycle % 2) + 2) % 2 == parity) out.push_back(i);
+    if (parity_of(window[i]) == parity) out.push_back(i);
   return out;
 }
 

@@ -153,13 +153,13 @@ void measure_results(const std::string& results_path, const RunConfig& config, P
   for (std::size_t i = 0; i < st_stage.size(); ++i)
     if (static_cast<std::int64_t>(st_stage[i]) == k) sel.push_back(i);
   const std::vector<double> pattern = read_or_empty(f, "strobe/pattern");
+  const std::vector<double> cycle = read_or_empty(f, "strobe/cycle");
   s.settle_frames = config.settle.frames;
   s.settle_wavelength_tol = config.settle.frames > 0 ? config.settle.wavelength_tol : kNaN;
   const bool last_stage = k + 1 == static_cast<std::int64_t>(config.stages.size());
   std::vector<analysis::SettleFrame> frames;  // the last stage's, for the settle rule
   if (config.settle.frames > 0 && last_stage) {
     const std::vector<double> wavelength = read_or_empty(f, "strobe/pattern_wavelength");
-    const std::vector<double> cycle = read_or_empty(f, "strobe/cycle");
     const std::vector<double> snr = read_or_empty(f, "strobe/snr");
     for (const std::size_t i : sel)
       frames.push_back({static_cast<analysis::PatternType>(static_cast<int>(pattern.at(i))), wavelength.at(i),
@@ -188,7 +188,7 @@ void measure_results(const std::string& results_path, const RunConfig& config, P
     sel = kept;
   }
   s.frames = static_cast<std::int64_t>(sel.size());
-  if (!sel.empty()) s.last_frame_cycle = static_cast<std::int64_t>(read_or_empty(f, "strobe/cycle").at(sel.back()));
+  if (!sel.empty()) s.last_frame_cycle = static_cast<std::int64_t>(cycle.at(sel.back()));
   if (sel.empty()) {
     s.note = "no strobed frames yet";
     return;
@@ -221,7 +221,6 @@ void measure_results(const std::string& results_path, const RunConfig& config, P
   s.frame_correlation = kNaN;
   const std::int64_t every = config.output.strobe_every;
   if ((every == 1 || every == 2) && f.exists("strobe/column_density")) {
-    const std::vector<double> cycle = f.read_double("strobe/cycle");
     io::H5Series cd = io::H5Series::open(f, "strobe/column_density");
     std::map<std::size_t, std::vector<double>> field;
     const auto row = [&](std::size_t i) -> const std::vector<double>& {

@@ -127,27 +127,34 @@ if [ $rc -eq 0 ] && [ "$before" = "$after" ] && grep -q "already finished" "$wor
   pass "resume of the settled run runs no more cycles"
 else fail "resume of the settled run: exit $rc, cycle $before -> $after: $(tail -2 "$work/sw/points/0000/log.txt")"; fi
 
+# Runs CONFIG into DIR, stops it by SIGTERM once its status.json is at cycle 6 or later, and
+# resumes it to its end (a run that ended before the signal is left as it is).
+stop_and_resume() {
+  local config=$1 dir=$2 pid c rc
+  nice -n 19 "$OSC" run "$config" -o "$dir" --quiet > "$dir.log" 2>&1 &
+  pid=$!
+  for _ in $(seq 1 600); do
+    c=$("$PY" -c "import json,sys
+try: print(json.load(open(sys.argv[1]))['cycle'])
+except Exception: print(-1)" "$dir/status.json" 2>/dev/null)
+    [ "${c:--1}" -ge 6 ] && break
+    sleep 0.05
+  done
+  kill -TERM $pid 2>/dev/null
+  wait $pid
+  rc=$?
+  echo "stopped with exit status $rc at cycle $(cycle_of "$dir/status.json")"
+  if [ $rc -eq 3 ]; then
+    nice -n 19 "$OSC" resume "$dir" --quiet > "$dir.resume.log" 2>&1 || fail "resume after SIGTERM: $(tail -2 "$dir.resume.log")"
+  else
+    echo "(the run ended before the signal: compared as it is)"
+  fi
+}
+
 # Stopped part way by SIGTERM and resumed: the same end, bit for bit.
 mkdir -p "$work/stop"
 "$OSC" check "$work/sw/points/0000/config.toml" > /dev/null 2>&1 || fail "check of the point's config.toml"
-nice -n 19 "$OSC" run "$work/sw/points/0000/config.toml" -o "$work/stop/r" --quiet > "$work/stop.log" 2>&1 &
-pid=$!
-for _ in $(seq 1 600); do
-  c=$("$PY" -c "import json,sys
-try: print(json.load(open(sys.argv[1]))['cycle'])
-except Exception: print(-1)" "$work/stop/r/status.json" 2>/dev/null)
-  [ "${c:--1}" -ge 6 ] && break
-  sleep 0.05
-done
-kill -TERM $pid 2>/dev/null
-wait $pid
-rc=$?
-echo "stopped with exit status $rc at cycle $(cycle_of "$work/stop/r/status.json")"
-if [ $rc -eq 3 ]; then
-  nice -n 19 "$OSC" resume "$work/stop/r" --quiet > "$work/stop2.log" 2>&1 || fail "resume after SIGTERM: $(tail -2 "$work/stop2.log")"
-else
-  echo "(the run ended before the signal: compared as it is)"
-fi
+stop_and_resume "$work/sw/points/0000/config.toml" "$work/stop/r"
 if cmp -s "$work/stop/r/checkpoint.bin" "$work/sw/points/0000/checkpoint.bin"; then
   pass "stopped and resumed: checkpoint.bin bit for bit as the uninterrupted point"
 else fail "stopped and resumed: checkpoint.bin differs"; fi
@@ -201,22 +208,11 @@ ok = (at is not None and done == cyc[at] + 1 and int(row["settled_cycle"]) == cy
 sys.exit(0 if ok else 1)
 PY
 res=$("$PY" "$work/check_parity.py" "$work/par" 2>&1) \
-  && pass "parity best: the run ends at the first window whose better parity meets the rule; the summary measures those $(echo 4) frames" \
+  && pass "parity best: the run ends at the first window whose better parity meets the rule; the summary measures those 4 frames" \
   || fail "parity best: $res"
 echo "$res" | head -2
 # stopped part way and resumed: the window (with each frame's cycle and snr) is rebuilt from results.h5
-nice -n 19 "$OSC" run "$work/par/points/0000/config.toml" -o "$work/stop/p" --quiet > "$work/stopp.log" 2>&1 &
-pid=$!
-for _ in $(seq 1 600); do
-  c=$("$PY" -c "import json,sys
-try: print(json.load(open(sys.argv[1]))['cycle'])
-except Exception: print(-1)" "$work/stop/p/status.json" 2>/dev/null)
-  [ "${c:--1}" -ge 6 ] && break
-  sleep 0.05
-done
-kill -TERM $pid 2>/dev/null
-wait $pid
-[ $? -eq 3 ] && { nice -n 19 "$OSC" resume "$work/stop/p" --quiet > "$work/stopp2.log" 2>&1 || fail "resume: $(tail -2 "$work/stopp2.log")"; }
+stop_and_resume "$work/par/points/0000/config.toml" "$work/stop/p"
 cmp -s "$work/stop/p/checkpoint.bin" "$work/par/points/0000/checkpoint.bin" \
   && pass "parity best, stopped and resumed: checkpoint.bin bit for bit, ended at the same cycle" \
   || fail "parity best, stopped and resumed: checkpoint.bin differs"

@@ -94,6 +94,14 @@ std::vector<int> stages_of_cycles() {
 class SweepSummary : public osc::test::ScratchDirTest {
  protected:
   osc::sweep::Sweep sweep = osc::sweep::parse_sweep_file(kSweep, "s.toml");
+
+  // The summary of results.h5 for a run in `state` with configuration `config`.
+  PointSummary measured(const osc::RunConfig& config, const std::string& state = "finished") {
+    PointSummary s;
+    s.state = state;
+    osc::sweep::measure_results(file("results.h5"), config, s);
+    return s;
+  }
 };
 
 TEST_F(SweepSummary, MeasuresTheLastFramesOfTheLastStage) {
@@ -132,9 +140,7 @@ TEST_F(SweepSummary, SettleColumnsFollowTheRuleOnTheLastStage) {
   osc::RunConfig config = sweep.points[0].config;
   EXPECT_EQ(PointSummary{}.settle, "");
   config.settle.frames = 4;
-  PointSummary s;
-  s.state = "finished";
-  osc::sweep::measure_results(file("results.h5"), config, s);
+  const PointSummary s = measured(config);
   EXPECT_EQ(s.settle, "settled");
   EXPECT_EQ(s.settled_cycle, 24);
   EXPECT_EQ(s.settle_frames, 4);
@@ -143,14 +149,10 @@ TEST_F(SweepSummary, SettleColumnsFollowTheRuleOnTheLastStage) {
   EXPECT_EQ(s.pattern, "squares");
 
   config.settle.frames = 8;  // never 8 squares in a row: finished at the cap, unsettled
-  PointSummary u;
-  u.state = "finished";
-  osc::sweep::measure_results(file("results.h5"), config, u);
+  const PointSummary u = measured(config);
   EXPECT_EQ(u.settle, "unsettled");
   EXPECT_EQ(u.settled_cycle, -1);
-  PointSummary r;
-  r.state = "running";
-  osc::sweep::measure_results(file("results.h5"), config, r);
+  const PointSummary r = measured(config, "running");
   EXPECT_EQ(r.settle, "not yet");
 
   PointSummary off;  // rule off: no verdict, the last 10 frames
@@ -182,9 +184,7 @@ TEST_F(SweepSummary, WithParityBestTheWindowIsTheFramesOfTheBetterParity) {
   config.output.strobe_every = 1;
   config.settle.frames = 4;
   config.settle.parity = osc::SettleParity::Best;
-  PointSummary s;
-  s.state = "finished";
-  osc::sweep::measure_results(file("results.h5"), config, s);
+  const PointSummary s = measured(config);
   EXPECT_EQ(s.settle, "settled");
   EXPECT_EQ(s.settled_cycle, 13);
   EXPECT_EQ(s.frames, 4);
@@ -192,9 +192,7 @@ TEST_F(SweepSummary, WithParityBestTheWindowIsTheFramesOfTheBetterParity) {
   EXPECT_EQ(s.pattern, "stripes");
   EXPECT_EQ(s.response, "f/4");
   config.settle.parity = osc::SettleParity::Strobed;  // every frame: the labels alternate
-  PointSummary t;
-  t.state = "finished";
-  osc::sweep::measure_results(file("results.h5"), config, t);
+  const PointSummary t = measured(config);
   EXPECT_EQ(t.settle, "unsettled");
   EXPECT_EQ(t.last_frame_cycle, 29);
 }
