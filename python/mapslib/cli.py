@@ -6,16 +6,21 @@
     /usr/bin/python3 python/maps.py quick [same options]
 
 (`make maps` / `make maps-quick`.) A mode is two maps (full: examples/phase-diagram.toml and
-examples/phase-diagram-frictionless.toml, 88 points each; quick: maps/runs/quick-*.toml, 4
-points each, seconds); each point is a run named <map>-NNNN (frictional-0007), executed as
+examples/phase-diagram-frictionless.toml, 88 points each; quick: maps/runs/quick-frictional.toml
+and quick-frictionless.toml, 4 points each, seconds); each point is a run named <map>-NNNN (frictional-0007), executed as
 `oscillon sweep MAP -o OUT/<map> --point I` into OUT/<map>/points/NNNN/ (OUT: maps/out/<mode>/,
 or DIR with --out; git-ignored), at most -j at a time. The points run until their pattern has
-settled (the settle rule of the map files, src/analysis/settle.hpp), at most to the cap.
+settled (the settle rule of the map files, src/analysis/settle.hpp), at most to the cap. A mode
+also has continuations (python/mapslib/continuations.py): a point run on from its final state for
+hundreds of cycles more, named <point>-continued, executed as `oscillon run
+maps/runs/[quick-]continue-<map>.toml` with the point's drive into OUT/continue/<name>/; it
+starts once its point has finished (here, or from the point's final state stored in results/).
 
 What lasts is the results directory (maps/results/ in full mode without --out, committed; else
 <out>/results/): per point a digest.json (definition, state, settle verdict, the point's row of
 the sweep summary, its strobed labels and wavelengths) and digest.h5 (its final column density),
-and for a point stopped part way its packed run directory (resume.tar.xz) that any machine
+per continuation its frames and their verdict, for a point that a continuation starts from its
+final state (final_state.bin.xz), and for a point stopped part way its packed run directory (resume.tar.xz) that any machine
 continues. The pictures (maps/figures/ or <out>/figures/), the tables (<map>.csv there) and the
 report (maps/MAPS.md, or <out>/MAPS-quick.md / <out>/MAPS.md) are made from the digests alone
 (--no-run redraws them without running anything, also without the binary).
@@ -39,6 +44,7 @@ from paperlib.cli import redo, run_names
 from paperlib.common import ROOT, log
 from paperlib.results import jsonable, write_json_atomic
 
+from .continuations import continuations
 from .figures import draw_all
 from .maps import MAPS, mode_points
 from .pipeline import MapPipeline
@@ -71,9 +77,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         ap.error("--fill needs --budget")
     t0 = time.monotonic()
     points = mode_points(a.mode)
-    redo_names = run_names(a.redo, points, "--redo", ap)
-    only = run_names(a.only, points, "--only", ap)
-    only = only + [n for n in redo_names if n not in only] if only else [p.name for p in points]
+    runs = points + continuations(a.mode, points)
+    redo_names = run_names(a.redo, runs, "--redo", ap)
+    only = run_names(a.only, runs, "--only", ap)
+    only = only + [n for n in redo_names if n not in only] if only else [r.name for r in runs]
     if redo_names and a.no_run:
         ap.error("--redo runs again: it cannot go with --no-run")
     if a.out:
@@ -101,9 +108,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         except OSError:
             print(f"maps.py: another pipeline is working in {out} (--no-run only redraws)", file=sys.stderr)
             return 1
-    pipe = MapPipeline(a.mode, points, out, results_dir, binary, max(1, a.jobs),
+    pipe = MapPipeline(a.mode, runs, out, results_dir, binary, max(1, a.jobs),
                        None if a.budget is None else 60.0 * a.budget, fill=a.fill, pack_stopped=not a.no_run)
-    log(f"maps {a.mode}: {len(points)} points in {out}, digests in {results_dir}, {pipe.jobs} at a time")
+    log(f"maps {a.mode}: {len(points)} points and {len(runs) - len(points)} continuations in {out}, digests in {results_dir}, {pipe.jobs} at a time")
     redo(pipe, redo_names)
     pipe.refresh_digests()
     rc = pipe.execute(only) if not a.no_run else 0

@@ -10,9 +10,12 @@ them (`python/maps.py full --no-run`).
     wavelength.png           lambda / H against f*, both materials, with the dispersion relation
                              of Umbanhowar & Swinney, Physica A 288, 344 (2000):
                              lambda / H = 1.0 + 1.1 f*^-(1.32 +- 0.03)
+    continuations.png        per continuation (mapslib/continuations.py) the label of each
+                             strobed frame against the point's cycle, its wavelength and
+                             coherence, and its last frame's column density
     <map>.csv                one row per point (the digest's summary and settle fields)
 and the report (MAPS.md): per map the labels on the grid, the onset of patterns at each f*, the
-settle statistics, the cost so far."""
+settle statistics, the cost so far; the continuations' verdicts."""
 from __future__ import annotations
 
 import csv
@@ -32,6 +35,9 @@ from matplotlib.patches import Rectangle  # noqa: E402
 from paperlib.results import read_digest, read_digest_arrays  # noqa: E402
 from plot_sweep import PATTERNED, STYLE  # noqa: E402  (one set of symbols for every phase diagram)
 
+from oscillon_io import PATTERN_LABELS  # noqa: E402
+
+from .continuations import VERDICT_CYCLES, Continuation, continuations  # noqa: E402
 from .maps import (MAPS, Map, MapPoint, RATE_FAST, RATE_SLOW, expected_rate, gamma_ratios, least_cycles,  # noqa: E402
                    map_cost, measured_rate)
 
@@ -341,6 +347,110 @@ def wavelength(maps: "OrderedDict[str, List[Point]]", mode: str, out: str) -> st
     return path
 
 
+def continuations_figure(mode: str, runs: Sequence[Continuation], docs: Dict[str, Optional[dict]],
+                         arrays: Dict[str, Dict[str, np.ndarray]], out: str) -> str:
+    """One row per continuation: (a) each strobed frame's label against the point's cycle (the
+    verdict's parity large, the other small and grey; left of the dashed line, open: the map
+    point's own frames, from its digest), (b) the wavelength and the orientation coherence of
+    the verdict's parity, (c) the verdict's last column density. docs: the continuations' and
+    their points' digests."""
+    order = list(PATTERN_LABELS.values())
+    fig, axes = plt.subplots(len(runs), 3, figsize=(13.5, 3.1 * len(runs)), squeeze=False,
+                             gridspec_kw={"width_ratios": [1.5, 1.5, 1.0]})
+    for row, r in zip(axes, runs):
+        doc, arr = docs.get(r.name) or {}, arrays.get(r.name) or {}
+        fr, v = doc.get("frames"), doc.get("verdict")
+        head = f"{r.point} (Γ = {r.Gamma:g}, f* = {r.fstar:g}) run on {r.cycles} cycles"
+        if not fr or not v:
+            for ax in row:
+                ax.axis("off")
+            row[0].text(0.02, 0.6, f"{head}: {doc.get('state', 'not run yet')}\n{r.why}", fontsize=9,
+                        transform=row[0].transAxes, va="center")
+            continue
+        cyc = np.asarray(fr["cycle"], float)
+        pat = np.asarray(fr["pattern"], int)
+        mine = cyc.astype(int) % 2 == v["parity"]
+        ax = row[0]
+        y = np.array([order.index(PATTERN_LABELS.get(c, "disordered")) for c in pat])
+        ax.scatter(cyc[~mine], y[~mine] - 0.15, s=6, color="0.7")
+        for k, name in enumerate(order):
+            sel = mine & (y == k)
+            if np.any(sel):
+                ax.scatter(cyc[sel], y[sel], s=16, marker=STYLE[name][0], color=STYLE[name][1])
+        before = (docs.get(r.point) or {}).get("frames") or {}
+        if before.get("cycle"):  # the map point's measured frames: open markers
+            bc = np.asarray(before["cycle"], float)
+            by = np.array([order.index(PATTERN_LABELS.get(int(c), "disordered")) for c in before["pattern"]])
+            for k, name in enumerate(order):
+                sel = (bc.astype(int) % 2 == v["parity"]) & (by == k)
+                if np.any(sel):
+                    ax.scatter(bc[sel], by[sel], s=16, marker=STYLE[name][0], facecolors="none",
+                               edgecolors=STYLE[name][1], linewidths=0.8)
+        ax.axvline(doc.get("start_cycle", 0) - 0.5, color="0.4", ls="--", lw=0.8)
+        ax.axvspan(v["from_cycle"] - 0.5, v["to_cycle"] + 0.5, color="#fff2cc", zorder=0)
+        ax.set_yticks(range(len(order)))
+        ax.set_yticklabels(order, fontsize=8)
+        ax.set_ylim(-0.6, len(order) - 0.4)
+        ax.set_xlabel("cycle of the point (dashed: the map point ends, the continuation starts)")
+        ax.set_title(f"{head}\nlabel of each strobed frame: {'odd' if v['parity'] else 'even'} cycles, the verdict's "
+                     f"parity (open: the map point's),\nsmall grey: the other parity; shaded: the verdict's last "
+                     f"{VERDICT_CYCLES} cycles", fontsize=8)
+        ax = row[1]
+        lam = np.asarray(fr["pattern_wavelength"], float)
+        ax.plot(cyc[mine], lam[mine], ".-", color="#1f77b4", lw=0.8, ms=3)
+        ax.set_xlabel("cycle of the point")
+        ax.set_ylabel(r"pattern wavelength $\lambda$ [$\sigma$]", color="#1f77b4")
+        ax2 = ax.twinx()
+        ax2.plot(cyc[mine], np.asarray(fr["coherence"], float)[mine], ".-", color="#d62728", lw=0.8, ms=3)
+        ax2.set_ylabel("orientation coherence", color="#d62728")
+        ax2.set_ylim(0, 1)
+        ax.axvline(doc.get("start_cycle", 0) - 0.5, color="0.4", ls="--", lw=0.8)
+        labels = ", ".join(f"{n} {c}" for n, c in v["labels"].items())
+        ax.set_title(f"last {VERDICT_CYCLES} cycles ({v['frames']} frames): {labels};\n"
+                     f"final label {v['final']} since cycle {v['final_since']}", fontsize=8.5)
+        ax = row[2]
+        cd = arr.get("column_density")
+        if cd is None:
+            ax.axis("off")
+            continue
+        cd = np.asarray(cd, float)
+        g = doc.get("grid", 1.0)
+        mean = cd.mean() if cd.size and cd.mean() > 0 else 1.0
+        im = ax.imshow(cd / mean, origin="lower", cmap="gray", vmin=0.0, vmax=2.0, interpolation="nearest",
+                       extent=(0, cd.shape[1] * g, 0, cd.shape[0] * g))
+        ax.set_xlabel(r"$x$ [$\sigma$]")
+        ax.set_ylabel(r"$y$ [$\sigma$]")
+        ax.set_title(f"column density at cycle {doc.get('column_density_cycle')}: {v['final']}", fontsize=8.5)
+        fig.colorbar(im, ax=ax, label="column density / its mean", shrink=0.85)
+    fig.suptitle(f"Continuations ({mode}): map points run on from their final states", fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(out, "continuations.png")
+    fig.savefig(path, dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def continuations_table(runs: Sequence[Continuation], docs: Dict[str, Optional[dict]]) -> List[str]:
+    lines = ["| continuation | why | state | cycles (of the point) | last 100 cycles, one parity: labels | "
+             "response | λ [σ] (min–median–max) | coherence | final label since cycle |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in runs:
+        doc = docs.get(r.name) or {}
+        v = doc.get("verdict")
+        if not v:
+            lines.append(f"| {r.name} | {r.why} | {doc.get('state', 'not run')} | – | – | – | – | – | – |")
+            continue
+        rng = lambda t: "–" if not t else f"{t[0]:.1f}–{t[1]:.1f}–{t[2]:.1f}"  # noqa: E731
+        coh = "–" if not v["coherence"] else f"{v['coherence'][0]:.2f}–{v['coherence'][2]:.2f}"
+        lines.append(
+            f"| {r.name} | {r.why} | {doc.get('state')} | {doc.get('start_cycle', 0)}–{v['to_cycle']} "
+            f"({'odd' if v['parity'] else 'even'}) | "
+            + ", ".join(f"{n} {c}" for n, c in v["labels"].items())
+            + f" of {v['frames']} | " + ", ".join(f"{n} {c}" for n, c in v["responses"].items())
+            + f" | {rng(v['wavelength'])} | {coh} | {v['final']} since {v['final_since']} |")
+    return lines
+
+
 # --- tables ------------------------------------------------------------------------------------
 CSV_COLUMNS = ("point", "Gamma", "fstar", "state", "settle", "settled_cycle", "cycles_done", "pattern",
                "response", "pattern_fraction", "pattern_wavelength", "lambda_over_H", "H", "amplitude",
@@ -457,7 +567,8 @@ def cost_left(m: Map, points: Sequence[Point], rate: float) -> Tuple[float, floa
     return lo / rate / 3600, hi / rate / 3600
 
 
-def report(maps: "OrderedDict[str, List[Point]]", mode: str, figs: Dict[str, str], out_md: str) -> str:
+def report(maps: "OrderedDict[str, List[Point]]", mode: str, figs: Dict[str, str], out_md: str,
+           cont: Sequence[Continuation] = (), cont_docs: Optional[Dict[str, Optional[dict]]] = None) -> str:
     rel = lambda p: os.path.relpath(p, os.path.dirname(out_md))  # noqa: E731
     lines = [f"# The Γ–f* maps ({mode})", "",
              "Written by `python/maps.py` from the digests alone (docs/phase-diagrams.md says how "
@@ -501,6 +612,13 @@ def report(maps: "OrderedDict[str, List[Point]]", mode: str, figs: Dict[str, str
                 f"f* times the ratio measured/model at its Γ), at the {rate:.3g} collisions/s measured "
                 f"so far: {lo:.1f}–{hi:.1f} core-hours (every point settling at its first chance – "
                 f"every point at its cap).", ""]
+    if cont:
+        lines += ["## Continuations", "",
+                  "Map points run on from their final states (python/mapslib/continuations.py; "
+                  "docs/phase-diagrams.md, *Continuations*): strobed every cycle; the verdict is that of "
+                  f"the frames of the last {VERDICT_CYCLES} cycles of the parity whose last frames have "
+                  "the larger signal-to-noise ratio.", ""]
+        lines += continuations_table(cont, cont_docs or {}) + [""]
     with open(out_md + ".tmp", "w") as fh:
         fh.write("\n".join(lines) + "\n")
     os.replace(out_md + ".tmp", out_md)
@@ -515,8 +633,13 @@ def draw_all(mode: str, results: str, fig_dir: str, report_path: str) -> Dict[st
     for m in MAPS[mode]:
         figs[f"thumbnails, {m.name}"] = thumbnails(m.name, maps[m.name], m.material, fig_dir)
     figs["wavelength"] = wavelength(maps, mode, fig_dir)
+    cont = continuations(mode, [q.p for pts in maps.values() for q in pts])
+    docs = {n: read_digest(results, n) for r in cont for n in (r.name, r.point)}
+    if cont:
+        figs["continuations"] = continuations_figure(
+            mode, cont, docs, {r.name: read_digest_arrays(results, r.name) for r in cont}, fig_dir)
     tables = [write_csv(m.name, maps[m.name], fig_dir) for m in MAPS[mode]]
-    report(maps, mode, figs, report_path)
+    report(maps, mode, figs, report_path, cont, docs)
     return {**figs, **{os.path.basename(t): t for t in tables}, "report": report_path}
 
 

@@ -1,8 +1,11 @@
-"""MapPipeline: paperlib's Pipeline for the points of the maps. A point's process is
-`oscillon sweep MAP -o OUT/<map> --point I` (it runs, or resumes, DIR/points/NNNN under the
-point's lock, exactly as a sweep by hand or a Slurm task does); its digest holds the point's
+"""MapPipeline: paperlib's Pipeline for the points of the maps and their continuations. A point's
+process is `oscillon sweep MAP -o OUT/<map> --point I` (it runs, or resumes, DIR/points/NNNN under
+the point's lock, exactly as a sweep by hand or a Slurm task does); its digest holds the point's
 summary row (the sweep's own summary, src/sweep/summary.hpp: one copy of the rules), its
-strobed labels and wavelengths, and the final column density (the thumbnails)."""
+strobed labels and wavelengths, and the final column density (the thumbnails). A continuation
+(mapslib/continuations.py) is an `oscillon run` from its point's final state in
+OUT/continue/<name>; its digest holds its frames, their verdict and its last frame's column
+density."""
 from __future__ import annotations
 
 import csv
@@ -19,7 +22,9 @@ from oscillon_io import RunDir
 from paperlib.common import ROOT, log
 from paperlib.pipeline import Pipeline
 from paperlib.results import for_display, read_json
+from paperlib.runs import Run
 
+from .continuations import Continuation, verdict
 from .maps import MAPS, Map, MapPoint, RATE_FAST, expected_rate, gamma_ratios, measured_rate
 
 # summary.csv columns kept in a digest (docs/outputs.md "summary.csv and summary.h5")
@@ -40,18 +45,22 @@ def _number(text: str):
 
 
 class MapPipeline(Pipeline):
-    def __init__(self, mode: str, points: List[MapPoint], *args, **kwargs):
-        super().__init__(mode, points, *args, **kwargs)
+    def __init__(self, mode: str, runs: List[Run], *args, **kwargs):
+        super().__init__(mode, runs, *args, **kwargs)
         self.maps: Dict[str, Map] = {m.name: m for m in MAPS[mode]}
         self._ratios: Dict[str, Tuple[float, Dict[float, float]]] = {}  # map -> (when read, ratios)
 
     def map_dir(self, p: MapPoint) -> str:
         return os.path.join(self.out, p.map)
 
-    def dir(self, r: MapPoint) -> str:
-        return os.path.join(self.map_dir(r), "points", r.point)
+    def dir(self, r: Run) -> str:
+        if isinstance(r, MapPoint):
+            return os.path.join(self.map_dir(r), "points", r.point)
+        return os.path.join(self.out, "continue", r.name)
 
-    def command(self, r: MapPoint, action: str, initial_state: Optional[str]) -> Tuple[List[str], str]:
+    def command(self, r: Run, action: str, initial_state: Optional[str]) -> Tuple[List[str], str]:
+        if not isinstance(r, MapPoint):  # a continuation: `oscillon run` / `resume`, as the paper's runs
+            return super().command(r, action, initial_state)
         # run, run --force and resume alike: the sweep decides from the point's directory
         cmd = [self.binary, "sweep", r.file, "-o", self.map_dir(r), "--point", str(r.index), "--no-plots"]
         return cmd, "resume" if action == "resume" else "run"
@@ -66,6 +75,11 @@ class MapPipeline(Pipeline):
         if self.mode != "full":
             return 0.0
         mu = self.maps[r.map].mu
+        if isinstance(r, Continuation):  # its point's rate (the layer it starts from) or the point's plan
+            p = self.by_name[r.point]
+            c = expected_rate(p, mu, measured_rate(self.digest(r.name)) or measured_rate(self.digest(p.name)),
+                              self.gamma_ratios(r.map))
+            return c * p.settings["N"] * r.cycles / RATE_FAST
         c = expected_rate(r, mu, measured_rate(self.digest(r.name)), self.gamma_ratios(r.map))
         return c * r.settings["N"] * r.settings["cycles"] / RATE_FAST
 
@@ -105,8 +119,10 @@ class MapPipeline(Pipeline):
                     return out
         return None
 
-    def make_digest(self, r: MapPoint, d: str) -> Tuple[dict, Dict[str, np.ndarray]]:
-        run = RunDir(d)
+    @staticmethod
+    def run_record(r: Run, run: RunDir, d: str, cycles: int) -> dict:
+        """What every digest of the maps holds about its run directory: definition, state,
+        cycles, layer, wall time, collisions (pairs once, plate and walls), versions."""
         status, meta = run.status, run.metadata
         ts = run.timeseries()
         collisions = (float(np.sum(ts["pair_collisions"]) + np.sum(ts["plate_collisions"])
@@ -114,19 +130,25 @@ class MapPipeline(Pipeline):
         with open(os.path.join(d, "config.toml"), "rb") as fh:
             config_sha = hashlib.sha256(fh.read()).hexdigest()
         system = run.config["system"]
-        doc = {"name": r.name, "role": "map", "variant": r.map, "map": r.map, "point": r.point,
-               "index": r.index, "definition": r.definition(), "config_sha256": config_sha,
-               "state": status.get("state", "stopped"), "settle": status.get("settle", ""),
-               "error": status.get("error", ""), "Gamma": r.Gamma, "fstar": r.fstar,
-               "cycles_done": int(len(ts.get("cycle", []))), "cycles": int(r.settings["cycles"]),
-               "N": int(system["N"]), "Lx": float(system["Lx"]), "Ly": float(system["Ly"]),
-               "H": float(run.layer_depth),
-               "wall_s": float(status["wall_s"]) if status.get("wall_s") else None,
-               "collisions": collisions,
-               "oscillon_version": meta.get("oscillon_version", "?"),
-               "git_commit": meta.get("git_commit", "?"),
-               "written": datetime.datetime.now().isoformat(timespec="seconds"),
-               "summary": self.summary_row(r), "frames": None}
+        return {"name": r.name, "variant": r.variant, "definition": r.definition(), "config_sha256": config_sha,
+                "state": status.get("state", "stopped"), "error": status.get("error", ""),
+                "cycles_done": int(len(ts.get("cycle", []))), "cycles": int(cycles),
+                "N": int(system["N"]), "Lx": float(system["Lx"]), "Ly": float(system["Ly"]),
+                "H": float(run.layer_depth),
+                "wall_s": float(status["wall_s"]) if status.get("wall_s") else None,
+                "collisions": collisions,
+                "oscillon_version": meta.get("oscillon_version", "?"),
+                "git_commit": meta.get("git_commit", "?"),
+                "written": datetime.datetime.now().isoformat(timespec="seconds")}
+
+    def make_digest(self, r: Run, d: str) -> Tuple[dict, Dict[str, np.ndarray]]:
+        if isinstance(r, Continuation):
+            return self.continuation_digest(r, d)
+        run = RunDir(d)
+        doc = self.run_record(r, run, d, r.settings["cycles"])
+        doc.update({"role": "map", "map": r.map, "point": r.point, "index": r.index,
+                    "settle": run.status.get("settle", ""), "Gamma": r.Gamma, "fstar": r.fstar,
+                    "summary": self.summary_row(r), "frames": None})
         arrays: Dict[str, np.ndarray] = {}
         st = run.strobe() if run.results_path else None
         if st is not None and len(st):
@@ -145,5 +167,30 @@ class MapPipeline(Pipeline):
                     i = int(hits[-1])
                 arrays["column_density"] = for_display(st.column_density[i])
                 doc["column_density_cycle"] = int(st["cycle"][i])
+                doc["grid"] = float(st.attrs.get("grid", 1.0))
+        return doc, arrays
+
+    def continuation_digest(self, r: Continuation, d: str) -> Tuple[dict, Dict[str, np.ndarray]]:
+        """Every strobed frame on the point's own count of cycles (the point's cycles_done, then
+        the continuation's), their verdict (continuations.verdict) and the column density of
+        the verdict's last frame."""
+        run = RunDir(d)
+        doc = self.run_record(r, run, d, r.cycles)
+        start = int((self.digest(r.point) or {}).get("cycles_done") or 0)
+        doc.update({"role": "continuation", "map": r.map, "point": r.point, "why": r.why,
+                    "Gamma": r.Gamma, "fstar": r.fstar, "start_cycle": start, "frames": None, "verdict": None})
+        arrays: Dict[str, np.ndarray] = {}
+        st = run.strobe() if run.results_path else None
+        if st is not None and len(st):
+            frames = {"cycle": (st["cycle"].astype(int) + start).tolist(),
+                      "pattern": st["pattern"].astype(int).tolist(),
+                      "response": st["response"].astype(int).tolist()}
+            for k in ("pattern_wavelength", "coherence", "snr"):
+                frames[k] = [round(float(v), 4) for v in st[k]]
+            doc["frames"] = frames
+            v = doc["verdict"] = verdict(frames)
+            if v is not None and st.column_density is not None and v["last_frame"] < len(st.column_density):
+                arrays["column_density"] = for_display(st.column_density[v["last_frame"]])
+                doc["column_density_cycle"] = frames["cycle"][v["last_frame"]]
                 doc["grid"] = float(st.attrs.get("grid", 1.0))
         return doc, arrays

@@ -84,7 +84,7 @@ def run_names(text: Optional[str], runs: List[Run], option: str, ap: argparse.Ar
 def redo(pipe: Pipeline, names: Sequence[str]) -> None:
     """--redo: the runs' directories, digests and stored or unpacked final states go."""
     for name in names:
-        for path in (os.path.join(pipe.out, name), os.path.join(pipe.results, name)):
+        for path in (pipe.dir(pipe.by_name[name]), os.path.join(pipe.results, name)):
             if os.path.isdir(path):
                 shutil.rmtree(path)
         unpacked = os.path.join(pipe.out, name + FINAL_STATE_SUFFIX)

@@ -295,7 +295,7 @@ class Pipeline:
         dep = r.start_from
         if dep in waiting:
             return None, "wait"
-        dep_dir = os.path.join(self.out, dep)
+        dep_dir = self.dir(self.by_name[dep])
         ck = os.path.join(dep_dir, "checkpoint.bin")
         if run_state(dep_dir) == "finished" and os.path.exists(ck):
             return ck, ""

@@ -12,6 +12,12 @@
 #   * again, it starts no oscillon (every point finished: skipped);
 #   * with the run directories moved away, --no-run (without a binary) redraws byte-identical
 #     figures and tables from the digests alone;
+#   * the continuation (frictional-0000-continued: the point's final state run on 4 cycles) has
+#     its digest (frames on the point's count of cycles, a verdict, its last column density),
+#     and its point's final state is stored (final_state.bin.xz); with every run directory gone
+#     (another machine), --redo of the continuation starts it from that stored state and runs
+#     bit for bit as before (its energies, collision counts and strobed column densities; the
+#     checkpoints differ in the path of system.initial_state that they record);
 #   * a point stopped part way (the pipeline signalled with SIGTERM) is packed into its digest
 #     directory (resume.tar.xz); with its run directory gone (another machine), the next
 #     invocation unpacks it and resumes it, and it ends bit for bit as the uninterrupted point
@@ -49,23 +55,37 @@ for m in ("frictional", "frictionless"):
         if doc["settle"] == "unsettled" and doc["cycles_done"] != doc["cycles"]:
             bad.append(f"{m}-{i:04d}: unsettled after {doc['cycles_done']} of {doc['cycles']} cycles")
 if not settled or not unsettled: bad.append(f"{settled} settled, {unsettled} unsettled: want both")
+d = os.path.join(out, "results", "frictional-0000-continued")
+doc = json.load(open(os.path.join(d, "digest.json")))
+start = json.load(open(os.path.join(out, "results", "frictional-0000", "digest.json")))["cycles_done"]
+v = doc.get("verdict") or {}
+if doc["state"] != "finished" or doc["cycles_done"] != 4 or doc["start_cycle"] != start:
+    bad.append(f"continuation: {doc['state']}, {doc['cycles_done']} cycles from {doc['start_cycle']} (point: {start})")
+if (doc.get("frames") or {}).get("cycle") != list(range(start, start + 4)) or v.get("to_cycle") not in (start + 2, start + 3):
+    bad.append(f"continuation frames {(doc.get('frames') or {}).get('cycle')}, verdict {v}")
+if doc["definition"]["initial_state"] != "frictional-0000" or doc.get("arrays") != ["column_density"]:
+    bad.append(f"continuation definition {doc['definition']}, arrays {doc.get('arrays')}")
+if not os.path.getsize(os.path.join(out, "results", "frictional-0000", "final_state.bin.xz")):
+    bad.append("frictional-0000: no final_state.bin.xz")
 for f in ("phase-diagrams.png", "thumbnails-frictional.png", "thumbnails-frictionless.png", "wavelength.png",
-          "frictional.csv", "frictionless.csv"):
+          "continuations.png", "frictional.csv", "frictionless.csv"):
     if not os.path.getsize(os.path.join(out, "figures", f)): bad.append(f"{f} empty")
 text = open(os.path.join(out, "MAPS-quick.md")).read()
-for part in ("| Γ \\ f* | 0.3 | 0.6 |", "The edge of the flat layer", "unsettled at the cap"):
+for part in ("| Γ \\ f* | 0.3 | 0.6 |", "The edge of the flat layer", "unsettled at the cap",
+             "## Continuations", "| frictional-0000-continued |"):
     if part not in text: bad.append(f"MAPS-quick.md lacks {part!r}")
 print("\n".join(bad) if bad else f"ok ({settled} settled, {unsettled} unsettled)")
 sys.exit(1 if bad else 0)
 PY
-) && pass "8 digests, figures and tables: $res" || fail "digests and figures: $res"
+) && pass "8 digests and a continuation's, figures and tables: $res" || fail "digests and figures: $res"
 
 nice -n 19 "$PY" "$MAPS" quick --binary "$OSC" --out "$work/a" -j 2 > "$work/a2.log" 2>&1
 if [ $? -eq 0 ] && ! grep -qE "\] (run|resume) " "$work/a2.log"; then pass "again: no oscillon started"
 else fail "again: $(grep -E '\] (run|resume) ' "$work/a2.log" | head -3)"; fi
 
 mkdir -p "$work/figs0" && cp "$work/a/figures/"* "$work/a/MAPS-quick.md" "$work/figs0/"
-mkdir "$work/moved" && mv "$work/a/frictional" "$work/a/frictionless" "$work/moved/" || fail "moving the run directories"
+mkdir "$work/moved" && mv "$work/a/frictional" "$work/a/frictionless" "$work/a/continue" "$work/moved/" \
+  || fail "moving the run directories"
 "$PY" "$MAPS" quick --binary /nonexistent --out "$work/a" --no-run > "$work/a3.log" 2>&1 || fail "--no-run: $(tail -3 "$work/a3.log")"
 same=1
 for f in "$work/figs0/"*; do
@@ -74,6 +94,27 @@ for f in "$work/figs0/"*; do
 done
 [ $same -eq 1 ] && pass "--no-run without run directories: figures and tables byte-identical" \
   || fail "--no-run redrew different files"
+
+# The continuation again on "another machine": its point's run directory is gone, its stored
+# final state (results/frictional-0000/final_state.bin.xz) is unpacked and checked.
+nice -n 19 "$PY" "$MAPS" quick --binary "$OSC" --out "$work/a" --redo frictional-0000-continued > "$work/a4.log" 2>&1
+rc=$?
+if [ $rc -eq 0 ] && grep -q "state  frictional-0000-continued: starts from .*unpacked from" "$work/a4.log"; then
+  same=$("$PY" - "$work/a/continue/frictional-0000-continued/results.h5" \
+    "$work/moved/continue/frictional-0000-continued/results.h5" <<'PY'
+import sys
+import h5py, numpy as np
+a, b = (h5py.File(p, "r") for p in sys.argv[1:])
+keys = ("timeseries/E_trans", "timeseries/E_rot", "timeseries/pair_collisions", "timeseries/plate_collisions",
+        "strobe/column_density")
+print(all(np.array_equal(a[k][()], b[k][()]) for k in keys) or [k for k in keys if not np.array_equal(a[k][()], b[k][()])])
+PY
+)
+  [ "$same" = True ] && pass "continuation from the stored final state: bit for bit as before (energies, collisions, frames)" \
+    || fail "continuation from the stored final state differs: $same"
+else
+  fail "continuation --redo from the stored state: exit $rc: $(tail -4 "$work/a4.log")"
+fi
 
 # A point stopped part way and continued elsewhere: frictional-0002 (12 cycles, unsettled).
 nice -n 19 "$PY" "$MAPS" quick --binary "$OSC" --out "$work/b" --only frictional-0002 > "$work/b.log" 2>&1 &

@@ -4,7 +4,9 @@ answers (ctest unit_test_maps_figures): the boundaries between regions of a map 
 labels, the label grid and the edge of the flat layer in MAPS.md, the dispersion relation as
 written in docs/phase-diagrams.md, the points of the map files (88 each, named as the sweep
 names them) and the cost model's numbers quoted in the docs, and that every picture is drawn
-from digests alone (also for a map with points not run yet).
+from digests alone (also for a map with points not run yet); the continuations (mapslib/
+continuations.py): their verdict on synthetic frames, their runs, their run files against the
+map files, and their place in the planner.
 
     /usr/bin/python3 tests/unit/test_maps_figures.py    (exit status 77: numpy/h5py missing)
 """
@@ -14,7 +16,7 @@ import unittest
 
 import paper_module  # noqa: F401  (exits 77 without numpy/h5py; python/ on the path)
 import mapslib  # noqa: E402,F401
-from mapslib import figures, maps  # noqa: E402
+from mapslib import continuations, figures, maps  # noqa: E402
 import numpy as np  # noqa: E402
 
 
@@ -184,15 +186,117 @@ class MapFiles(unittest.TestCase):
         self.assertEqual([round(x) for x in fr["core_hours_slow"]], [46, 138])
 
 
+class ContinuationVerdict(unittest.TestCase):
+    """Reference, by hand, on synthetic frames: the parity whose last PARITY_WINDOW frames have the
+    larger median snr; over its frames of the last VERDICT_CYCLES cycles the label counts, the
+    wavelength (min, median, max), the responses, the final label and the cycle since which it
+    holds."""
+
+    @staticmethod
+    def frames(n, start=40):
+        # odd cycles: stripes (code 1) at snr 6, lambda 20 + (cycle % 3); even: flat (0) at snr 1.8
+        cyc = list(range(start, start + n))
+        return {"cycle": cyc, "pattern": [1 if c % 2 else 0 for c in cyc],
+                "pattern_wavelength": [20.0 + c % 3 for c in cyc], "coherence": [0.7] * n,
+                "snr": [6.0 if c % 2 else 1.8 for c in cyc], "response": [4] * n}
+
+    def test_the_parity_that_shows_the_pattern(self):
+        v = continuations.verdict(self.frames(300))
+        self.assertEqual(v["parity"], 1)
+        # cycles 40..339: the last 100 are 240..339, odd ones 241..339: 50 frames
+        self.assertEqual((v["frames"], v["from_cycle"], v["to_cycle"]), (50, 241, 339))
+        self.assertEqual(v["labels"], {"stripes": 50})
+        self.assertEqual(v["responses"], {"f/4": 50})
+        self.assertEqual(v["wavelength"], [20.0, 21.0, 22.0])
+        self.assertEqual((v["final"], v["final_since"]), ("stripes", 41))
+        self.assertEqual(v["last_frame"], 299)
+
+    def test_the_final_label_since_and_counts(self):
+        f = self.frames(300)
+        for i, c in enumerate(f["cycle"]):   # odd frames disordered (4) until cycle 277
+            if c % 2 and c < 277:
+                f["pattern"][i] = 4
+        v = continuations.verdict(f)
+        self.assertEqual(v["labels"], {"stripes": 32, "disordered": 18})   # 277..339 odd: 32
+        self.assertEqual((v["final"], v["final_since"]), ("stripes", 277))
+
+    def test_a_tie_takes_the_last_frames_parity_and_no_frames_no_verdict(self):
+        f = self.frames(10)
+        f["snr"] = [3.0] * 10
+        self.assertEqual(continuations.verdict(f)["parity"], 49 % 2)
+        self.assertIsNone(continuations.verdict({"cycle": []}))
+
+
+class Continuations(unittest.TestCase):
+    """Reference: CONTINUATIONS and the map files; each continuation's run file holds its map's
+    layer, materials and output (the sweep file's base), one stage, no settle rule."""
+
+    def test_runs_of_each_mode(self):
+        for mode in ("full", "quick"):
+            pts = maps.mode_points(mode)
+            runs = continuations.continuations(mode, pts)
+            self.assertEqual(len(runs), len(continuations.CONTINUATIONS[mode]))
+            for r, (name, cycles, _) in zip(runs, continuations.CONTINUATIONS[mode]):
+                p = next(q for q in pts if q.name == name)
+                self.assertEqual((r.name, r.start_from, r.point), (f"{name}-continued", name, name))
+                self.assertEqual(r.sets, (f"drive.Gamma={p.Gamma:g}", f"drive.fstar={p.fstar:g}",
+                                          f"stage.1.cycles={cycles}"))
+                self.assertEqual(r.definition()["initial_state"], name)
+        self.assertEqual(continuations.continuations("full", maps.mode_points("full"))[0].sets,
+                         ("drive.Gamma=6", "drive.fstar=0.8", "stage.1.cycles=300"))
+        with self.assertRaises(ValueError):
+            continuations.continuations("full", maps.mode_points("quick"))
+
+    def test_run_files_agree_with_the_map_files(self):
+        import tomllib
+        for mode in ("full", "quick"):
+            for m in maps.MAPS[mode]:
+                path = os.path.join(paper_module.ROOT, continuations.run_file(mode, m.name))
+                if not os.path.exists(path):
+                    self.assertFalse(any(r.map == m.name for r in continuations.continuations(
+                        mode, maps.mode_points(mode))), f"{path} is missing")
+                    continue
+                with open(os.path.join(paper_module.ROOT, m.file), "rb") as fh:
+                    base = tomllib.load(fh)["base"]
+                with open(path, "rb") as fh:
+                    run = tomllib.load(fh)
+                for table in ("system", "grains", "plate", "sidewalls"):
+                    self.assertEqual(run.get(table, {}), base.get(table, {}), f"{path} [{table}]")
+                self.assertEqual(run["output"], base["output"], f"{path} [output]")
+                self.assertEqual(run["output"]["strobe_every"], 1, path)
+                self.assertNotIn("settle", run, path)
+                self.assertEqual(len(run["stage"]), 1, path)
+                self.assertEqual(set(run["stage"][0]), {"name", "cycles"}, path)
+
+    def test_the_planner_costs_a_continuation_at_its_points_rate(self):
+        from mapslib.pipeline import MapPipeline
+        from paperlib.results import write_json_atomic
+        pts = maps.mode_points("full")
+        runs = pts + continuations.continuations("full", pts)
+        r = runs[-3]     # frictional-0070-continued, 300 cycles
+        with tempfile.TemporaryDirectory() as tmp:
+            results = os.path.join(tmp, "results")
+            os.makedirs(os.path.join(results, r.point))
+            write_json_atomic(os.path.join(results, r.point, "digest.json"),
+                              {"state": "finished", "N": 60000, "cycles_done": 40, "collisions": 60000 * 40 * 72.0})
+            pipe = MapPipeline("full", runs, os.path.join(tmp, "out"), results, "/nonexistent", 1)
+            self.assertAlmostEqual(pipe.estimated_wall_s(r), 72.0 * 60000 * 300 / maps.RATE_FAST)
+            self.assertEqual(pipe.dir(r), os.path.join(tmp, "out", "continue", r.name))
+            self.assertIn(r.point, pipe.dependents)
+
+
 class Drawing(unittest.TestCase):
     def test_every_figure_from_digests_even_when_points_are_missing(self):
         with tempfile.TemporaryDirectory() as d:
             fig_dir = os.path.join(d, "figures")
             files = figures.draw_all("quick", os.path.join(d, "results"), fig_dir, os.path.join(d, "MAPS.md"))
             for f in ("phase-diagrams.png", "thumbnails-frictional.png", "thumbnails-frictionless.png",
-                      "wavelength.png", "frictional.csv", "frictionless.csv"):
+                      "wavelength.png", "continuations.png", "frictional.csv", "frictionless.csv"):
                 self.assertGreater(os.path.getsize(os.path.join(fig_dir, f)), 0, f)
-            self.assertIn("0 of 4 points finished", open(files["report"]).read())
+            with open(files["report"]) as fh:
+                text = fh.read()
+            self.assertIn("0 of 4 points finished", text)
+            self.assertIn("| frictional-0000-continued | the chain of a continuation", text)
 
 
 if __name__ == "__main__":
