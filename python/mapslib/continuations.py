@@ -35,12 +35,18 @@ PARITY_WINDOW = 20
 
 # (point, cycles, why): the continuations of each mode. Full: the three points of the first
 # comparison (docs/phase-diagrams.md) where the 40-120-cycle label left the published pattern
-# open; quick: one short continuation, so that the chain runs in the pipeline's e2e test.
+# open, and two frictionless points at the conditions of panels a and c/d, where the paper's
+# claim (only stripes without friction) is put to the test; quick: one short continuation, so
+# that the chain runs in the pipeline's e2e test.
 CONTINUATIONS = {
     "full": [
         ("frictional-0070", 300, "Bizon et al. 1998 Fig. 1 panel g: f/4 stripes at (6.0, 0.84), lambda 20 sigma"),
         ("frictional-0018", 200, "Bizon et al. 1998 Fig. 1 panel b: f/2 stripes at (3.0, 0.44), lambda 20 sigma"),
         ("frictional-0085", 240, "Bizon et al. 1998 Fig. 1 panel h: f/4 hexagons at (7.0, 0.75), lambda 25 sigma"),
+        ("frictionless-0034", 300, "Moon et al. 2004: without friction only stripes; with friction "
+                                   "hexagons here (panel c/d, (4.0, 0.38))"),
+        ("frictionless-0017", 200, "Moon et al. 2004: without friction only stripes; with friction "
+                                   "squares here (panel a, (3.0, 0.27))"),
     ],
     "quick": [
         ("frictional-0000", 4, "the chain of a continuation (a map point's final state run on)"),

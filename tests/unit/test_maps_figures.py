@@ -273,7 +273,7 @@ class Continuations(unittest.TestCase):
         from paperlib.results import write_json_atomic
         pts = maps.mode_points("full")
         runs = pts + continuations.continuations("full", pts)
-        r = runs[-3]     # frictional-0070-continued, 300 cycles
+        r = next(c for c in runs if c.name == "frictional-0070-continued")     # 300 cycles
         with tempfile.TemporaryDirectory() as tmp:
             results = os.path.join(tmp, "results")
             os.makedirs(os.path.join(results, r.point))
