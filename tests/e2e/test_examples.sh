@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# End-to-end: every file in examples/ (the README's tour and the paper's systems) is accepted and
-# runs, at a tiny size.
+# End-to-end: every file in examples/ (the README's tour and the paper's systems) and in maps/runs/
+# (the maps' quick and continuation files) is accepted and runs, at a tiny size.
 #   bash tests/e2e/test_examples.sh <oscillon binary> <source dir>
 # Reference: README (Run files, Sweeps). For each run file: `oscillon check` accepts it (exit 0),
 # and `oscillon run` with --set reductions (100 grains in 8 x 8, every [[stage]] 1 cycle; a ramp
@@ -55,7 +55,7 @@ PYEOF
 }
 
 count=0
-for file in "$SRC"/examples/*.toml; do
+for file in "$SRC"/examples/*.toml "$SRC"/maps/runs/*.toml; do
   name=$(basename "$file" .toml)
   count=$((count + 1))
   out=$("$OSC" check "$file" 2>&1); rc=$?
