@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -40,9 +40,9 @@ PARITY_WINDOW = 20
 # that the chain runs in the pipeline's e2e test.
 CONTINUATIONS = {
     "full": [
-        ("frictional-0070", 300, "Bizon et al. 1998 Fig. 1 panel g: f/4 stripes at (6.0, 0.84), lambda 20 sigma"),
-        ("frictional-0018", 200, "Bizon et al. 1998 Fig. 1 panel b: f/2 stripes at (3.0, 0.44), lambda 20 sigma"),
-        ("frictional-0085", 240, "Bizon et al. 1998 Fig. 1 panel h: f/4 hexagons at (7.0, 0.75), lambda 25 sigma"),
+        ("frictional-0070", 300, "Bizon et al. 1998 Fig. 1 panel g: f/4 stripes at (6.0, 0.84), λ 20σ"),
+        ("frictional-0018", 200, "Bizon et al. 1998 Fig. 1 panel b: f/2 stripes at (3.0, 0.44), λ 20σ"),
+        ("frictional-0085", 240, "Bizon et al. 1998 Fig. 1 panel h: f/4 hexagons at (7.0, 0.75), λ 25σ"),
         ("frictionless-0034", 300, "Moon et al. 2004: without friction only stripes; with friction "
                                    "hexagons here (panel c/d, (4.0, 0.38))"),
         ("frictionless-0017", 200, "Moon et al. 2004: without friction only stripes; with friction "

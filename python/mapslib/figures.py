@@ -33,7 +33,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 from paperlib.results import read_digest, read_digest_arrays  # noqa: E402
-from plot_sweep import PATTERNED, STYLE  # noqa: E402  (one set of symbols for every phase diagram)
+from plot_sweep import STYLE  # noqa: E402  (one set of symbols for every phase diagram)
 
 from oscillon_io import PATTERN_LABELS  # noqa: E402
 

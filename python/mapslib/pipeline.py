@@ -21,7 +21,7 @@ import numpy as np
 from oscillon_io import RunDir
 from paperlib.common import ROOT, log
 from paperlib.pipeline import Pipeline
-from paperlib.results import for_display, read_json
+from paperlib.results import for_display
 from paperlib.runs import Run
 
 from .continuations import Continuation, verdict
