@@ -609,7 +609,9 @@ def report(maps: "OrderedDict[str, List[Point]]", mode: str, figs: Dict[str, str
                       "cycles of a point not finished yet; ·: not run):", ""]
             lines += cost_grid(points) + [
                 "", f"Still to compute, from these rates (a point not run yet: the model's rate at its "
-                f"f* times the ratio measured/model at its Γ), at the {rate:.3g} collisions/s measured "
+                f"f* times the ratio measured/model at its Γ; at a Γ where none has run, session 12's "
+                f"measured ratio where there is one, `PRIOR_RATIOS` in python/mapslib/maps.py: 12 at "
+                f"Γ = 2, 32 at Γ = 4.5 with friction), at the {rate:.3g} collisions/s measured "
                 f"so far: {lo:.1f}–{hi:.1f} core-hours (every point settling at its first chance – "
                 f"every point at its cap).", ""]
     if cont:

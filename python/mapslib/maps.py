@@ -141,12 +141,22 @@ def gamma_ratios(mu: float, measured: Iterable[Tuple[MapPoint, float]]) -> Dict[
     return {g: float(statistics.median(v)) for g, v in rows.items()}
 
 
+# Measured / model for the Gamma rows where no point of the restarted maps (session 13) has run
+# yet, measured in session 12 on the frictional map (the same dynamics, strobed every 2 cycles;
+# docs/phase-diagrams.md, "Cost, measured"): Gamma 2, point (2, 0.2) over its first 3 cycles
+# (5,149 collisions per grain per cycle, still rising); Gamma 4.5, point (4.5, 0.3) over 11 cycles
+# (7,867: period-doubled flight, every other cycle resting on the plate). A row's own ratio
+# replaces it once one of its points has run.
+PRIOR_RATIOS = {0.5: {2.0: 12.4, 4.5: 32.3}, 0.0: {}}
+
+
 def expected_rate(p: MapPoint, mu: float, own: Optional[float], ratios: Dict[float, float]) -> float:
     """The collisions per grain per cycle to plan point p with: its own measured rate, else the
-    model's times its Gamma row's ratio (1 where no point of the row has run)."""
+    model's times its Gamma row's ratio (PRIOR_RATIOS where no point of the row has run, else 1)."""
     if own is not None:
         return own
-    return collisions_per_grain_cycle(mu, p.fstar) * ratios.get(p.Gamma, 1.0)
+    prior = PRIOR_RATIOS[0.5 if mu > 0 else 0.0].get(p.Gamma, 1.0)
+    return collisions_per_grain_cycle(mu, p.fstar) * ratios.get(p.Gamma, prior)
 
 
 def least_cycles(settings: Dict[str, float]) -> float:

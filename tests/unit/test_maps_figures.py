@@ -130,8 +130,8 @@ class MeasuredCost(unittest.TestCase):
 
 class PlannerEstimate(unittest.TestCase):
     """MapPipeline.estimated_wall_s (--budget): a point's collisions per grain per cycle are its
-    own measured ones, else the f* model times its Gamma row's measured/model ratio; times N and
-    the cap (120 cycles), at RATE_FAST."""
+    own measured ones, else the f* model times its Gamma row's measured/model ratio (a frictional
+    row not run yet: session 12's, PRIOR_RATIOS); times N and the cap (120 cycles), at RATE_FAST."""
 
     def test_the_gamma_row_corrects_the_model(self):
         from mapslib.pipeline import MapPipeline
@@ -152,6 +152,11 @@ class PlannerEstimate(unittest.TestCase):
             self.assertAlmostEqual(pipe.estimated_wall_s(pts[1]), at_cap(20 * model1))  # its row's
             model9 = maps.collisions_per_grain_cycle(m.mu, pts[9].fstar)     # Gamma 2.5: no data
             self.assertAlmostEqual(pipe.estimated_wall_s(pts[9]), at_cap(model9))
+            model41 = maps.collisions_per_grain_cycle(m.mu, pts[41].fstar)   # Gamma 4.5: session 12's
+            self.assertAlmostEqual(pipe.estimated_wall_s(pts[41]), at_cap(32.3 * model41))
+            fl = maps.map_points(maps.MAPS["full"][1])                       # frictionless: no prior
+            self.assertAlmostEqual(maps.expected_rate(fl[41], 0.0, None, {}),
+                                   maps.collisions_per_grain_cycle(0.0, fl[41].fstar))
 
 
 class Dispersion(unittest.TestCase):
