@@ -355,12 +355,12 @@ def continuations_figure(mode: str, runs: Sequence[Continuation], docs: Dict[str
     the verdict's parity, (c) the verdict's last column density. docs: the continuations' and
     their points' digests."""
     order = list(PATTERN_LABELS.values())
-    fig, axes = plt.subplots(len(runs), 3, figsize=(13.5, 3.1 * len(runs)), squeeze=False,
-                             gridspec_kw={"width_ratios": [1.5, 1.5, 1.0]})
+    fig, axes = plt.subplots(len(runs), 3, figsize=(14.0, 3.4 * len(runs) + 0.8), squeeze=False,
+                             gridspec_kw={"width_ratios": [1.35, 1.35, 1.0]})
     for row, r in zip(axes, runs):
         doc, arr = docs.get(r.name) or {}, arrays.get(r.name) or {}
         fr, v = doc.get("frames"), doc.get("verdict")
-        head = f"{r.point} (Γ = {r.Gamma:g}, f* = {r.fstar:g}) run on {r.cycles} cycles"
+        head = f"{r.point} (Γ = {r.Gamma:g}, f* = {r.fstar:g}), {r.cycles} cycles more"
         if not fr or not v:
             for ax in row:
                 ax.axis("off")
@@ -391,10 +391,8 @@ def continuations_figure(mode: str, runs: Sequence[Continuation], docs: Dict[str
         ax.set_yticks(range(len(order)))
         ax.set_yticklabels(order, fontsize=8)
         ax.set_ylim(-0.6, len(order) - 0.4)
-        ax.set_xlabel("cycle of the point (dashed: the map point ends, the continuation starts)")
-        ax.set_title(f"{head}\nlabel of each strobed frame: {'odd' if v['parity'] else 'even'} cycles, the verdict's "
-                     f"parity (open: the map point's),\nsmall grey: the other parity; shaded: the verdict's last "
-                     f"{VERDICT_CYCLES} cycles", fontsize=8)
+        ax.set_xlabel("cycle of the point")
+        ax.set_title(f"{head}:\nlabel of each frame ({'odd' if v['parity'] else 'even'} cycles large)", fontsize=8.5)
         ax = row[1]
         lam = np.asarray(fr["pattern_wavelength"], float)
         ax.plot(cyc[mine], lam[mine], ".-", color="#1f77b4", lw=0.8, ms=3)
@@ -420,10 +418,14 @@ def continuations_figure(mode: str, runs: Sequence[Continuation], docs: Dict[str
                        extent=(0, cd.shape[1] * g, 0, cd.shape[0] * g))
         ax.set_xlabel(r"$x$ [$\sigma$]")
         ax.set_ylabel(r"$y$ [$\sigma$]")
-        ax.set_title(f"column density at cycle {doc.get('column_density_cycle')}: {v['final']}", fontsize=8.5)
-        fig.colorbar(im, ax=ax, label="column density / its mean", shrink=0.85)
-    fig.suptitle(f"Continuations ({mode}): map points run on from their final states", fontsize=10)
-    fig.tight_layout()
+        ax.set_title(f"cycle {doc.get('column_density_cycle')}: {v['final']}", fontsize=8.5)
+        fig.colorbar(im, ax=ax, label="column density / mean", shrink=0.85)
+    fig.suptitle(f"Continuations ({mode}): map points run on from their final states. Left: the pattern label "
+                 f"of each strobed frame, large for the verdict's parity (open: the map point's own frames),\n"
+                 f"small grey for the other parity; dashed: the continuation starts; shaded: the verdict's last "
+                 f"{VERDICT_CYCLES} cycles. Middle: wavelength and orientation coherence (the verdict's parity). "
+                 f"Right: its last frame", fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.75 / fig.get_figheight()))
     path = os.path.join(out, "continuations.png")
     fig.savefig(path, dpi=DPI, bbox_inches="tight")
     plt.close(fig)
