@@ -32,6 +32,11 @@ from .maps import MapPoint
 VERDICT_CYCLES = 100
 # The frames strobed at the end of a continuation (both parities) that pick its parity.
 PARITY_WINDOW = 20
+# A continuation ends in its final label where that label has held for the last HOLD_CYCLES
+# cycles (10 frames of one parity: the settle rule's window) or carries MAJORITY of the verdict's
+# frames; else in a "mixed" state (labels that come and go).
+HOLD_CYCLES = 20
+MAJORITY = 2.0 / 3.0
 
 # (point, cycles, why): the continuations of each mode. Full: the three points of the first
 # comparison (docs/phase-diagrams.md) where the 40-120-cycle label left the published pattern
@@ -130,3 +135,11 @@ def verdict(frames: Dict[str, Sequence[float]], last_cycles: int = VERDICT_CYCLE
             "wavelength": [float(lam.min()), float(np.median(lam)), float(lam.max())] if len(lam) else None,
             "coherence": [float(coh.min()), float(np.median(coh)), float(coh.max())] if len(coh) else None,
             "final": label(final), "final_since": int(since), "last_frame": int(mine[-1])}
+
+
+def outcome(v: dict) -> str:
+    """The label a continuation ends in, from its verdict: the final label where it has held for
+    the last HOLD_CYCLES cycles or carries MAJORITY of the verdict's frames, else "mixed"."""
+    held = v["to_cycle"] - v["final_since"] >= HOLD_CYCLES
+    share = v["labels"].get(v["final"], 0) / max(v["frames"], 1)
+    return v["final"] if held or share >= MAJORITY else "mixed"

@@ -37,7 +37,7 @@ from plot_sweep import STYLE  # noqa: E402  (one set of symbols for every phase 
 
 from oscillon_io import PATTERN_LABELS  # noqa: E402
 
-from .continuations import VERDICT_CYCLES, Continuation, continuations  # noqa: E402
+from .continuations import HOLD_CYCLES, MAJORITY, VERDICT_CYCLES, Continuation, continuations, outcome  # noqa: E402
 from .maps import (MAPS, Map, MapPoint, RATE_FAST, RATE_SLOW, expected_rate, gamma_ratios, least_cycles,  # noqa: E402
                    map_cost, measured_rate)
 
@@ -189,7 +189,11 @@ def _legend(fig, seen, extra: Sequence[Line2D] = ()) -> None:
                bbox_to_anchor=(0.5, -0.02), fontsize=9)
 
 
-def phase_diagrams(maps: "OrderedDict[str, List[Point]]", mode: str, out: str) -> str:
+def phase_diagrams(maps: "OrderedDict[str, List[Point]]", mode: str, out: str,
+                   continued: Optional[Dict[str, str]] = None) -> str:
+    """Both maps as symbols; continued: point name -> its continuation's label (continued_labels),
+    written beside the point as "→St/4"."""
+    continued = continued or {}
     fig, axs = plt.subplots(1, len(maps), figsize=(6.0 * len(maps), 5.4), squeeze=False)
     seen = OrderedDict()
     materials = {m.name: m.material for m in MAPS[mode]}
@@ -198,6 +202,9 @@ def phase_diagrams(maps: "OrderedDict[str, List[Point]]", mode: str, out: str) -
             _draw_point(ax, q)
             if q.region:
                 seen.setdefault(q.region, None)
+            if q.p.name in continued:
+                ax.annotate("→" + continued[q.p.name], (q.p.fstar, q.p.Gamma), xytext=(7, -10),
+                            textcoords="offset points", fontsize=7, color="#08519c", zorder=6)
         for (x0, y0), (x1, y1), onset in boundaries(points):
             ax.plot([x0, x1], [y0, y1], "-", color="k", lw=2.2 if onset else 1.0, zorder=5,
                     solid_capstyle="butt")
@@ -217,6 +224,9 @@ def phase_diagrams(maps: "OrderedDict[str, List[Point]]", mode: str, out: str) -
              Line2D([], [], ls="", marker=".", color="#bbbbbb", label="not finished"),
              Line2D([], [], color="k", lw=2.2, label="edge of the flat layer"),
              Line2D([], [], color="k", lw=1.0, label="other boundary")]
+    if continued:
+        extra.append(Line2D([], [], ls="", marker=r"$\rightarrow$", color="#08519c",
+                            label="→ label after the point's continuation (200–300 cycles more)"))
     if any(q.box_limited for points in maps.values() for q in points):
         extra.append(Line2D([], [], ls="", marker=r"$\dagger$", color="k",
                             label=f"box-limited: under {LATTICE_POINTS} spots of its wavelength fit"))
@@ -434,13 +444,13 @@ def continuations_figure(mode: str, runs: Sequence[Continuation], docs: Dict[str
 
 def continuations_table(runs: Sequence[Continuation], docs: Dict[str, Optional[dict]]) -> List[str]:
     lines = ["| continuation | why | state | cycles (of the point) | last 100 cycles, one parity: labels | "
-             "response | λ [σ] (min–median–max) | coherence | final label since cycle |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "response | λ [σ] (min–median–max) | coherence | final label since cycle | ends in |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in runs:
         doc = docs.get(r.name) or {}
         v = doc.get("verdict")
         if not v:
-            lines.append(f"| {r.name} | {r.why} | {doc.get('state', 'not run')} | – | – | – | – | – | – |")
+            lines.append(f"| {r.name} | {r.why} | {doc.get('state', 'not run')} | – | – | – | – | – | – | – |")
             continue
         rng = lambda t: "–" if not t else f"{t[0]:.1f}–{t[1]:.1f}–{t[2]:.1f}"  # noqa: E731
         coh = "–" if not v["coherence"] else f"{v['coherence'][0]:.2f}–{v['coherence'][2]:.2f}"
@@ -449,7 +459,7 @@ def continuations_table(runs: Sequence[Continuation], docs: Dict[str, Optional[d
             f"({'odd' if v['parity'] else 'even'}) | "
             + ", ".join(f"{n} {c}" for n, c in v["labels"].items())
             + f" of {v['frames']} | " + ", ".join(f"{n} {c}" for n, c in v["responses"].items())
-            + f" | {rng(v['wavelength'])} | {coh} | {v['final']} since {v['final_since']} |")
+            + f" | {rng(v['wavelength'])} | {coh} | {v['final']} since {v['final_since']} | **{outcome(v)}** |")
     return lines
 
 
@@ -487,9 +497,27 @@ ABBREV = {"flat": "F", "stripes": "St", "squares": "Sq", "hexagons": "Hx", "diso
           "mixed": "M"}
 
 
-def label_grid(points: Sequence[Point]) -> List[str]:
+def continued_labels(runs: Sequence[Continuation], docs: Dict[str, Optional[dict]]) -> Dict[str, str]:
+    """Point name -> the label its continuation ends in (continuations.outcome), abbreviated as in
+    the label grid ("St/4": '/4' where most of the verdict's frames are f/4); only continuations
+    that finished."""
+    out = {}
+    for r in runs:
+        doc = docs.get(r.name) or {}
+        v = doc.get("verdict")
+        if doc.get("state") != "finished" or not v:
+            continue
+        quarter = v["responses"].get("f/4", 0) > sum(v["responses"].values()) / 2
+        end = outcome(v)
+        out[r.point] = ABBREV.get(end, end) + ("/4" if quarter and end != "flat" else "")
+    return out
+
+
+def label_grid(points: Sequence[Point], continued: Optional[Dict[str, str]] = None) -> List[str]:
     """Markdown table: Gamma rows (top: highest) x f* columns, each cell the pattern's
-    abbreviation, '/4' for f/4, '?' unsettled, '†' box-limited, '·' not finished."""
+    abbreviation, '/4' for f/4, '?' unsettled, '†' box-limited, '·' not finished, and '→X' the
+    label after the point's continuation (continued: continued_labels)."""
+    continued = continued or {}
     fs, gs = grid_of(points)
     at = {(q.p.fstar, q.p.Gamma): q for q in points}
     lines = ["| Γ \\ f* | " + " | ".join(f"{f:g}" for f in fs) + " |",
@@ -502,7 +530,8 @@ def label_grid(points: Sequence[Point]) -> List[str]:
                 cells.append("·" if q is None or not q.finished else "–")
                 continue
             c = ABBREV.get(q.pattern, q.pattern) + ("/4" if q.response == "f/4" and q.pattern != "flat" else "")
-            cells.append(c + ("?" if q.unsettled else "") + (BOX_LIMITED if q.box_limited else ""))
+            cells.append(c + ("?" if q.unsettled else "") + (BOX_LIMITED if q.box_limited else "")
+                         + (f" →{continued[q.p.name]}" if q.p.name in continued else ""))
         lines.append(f"| {g:g} | " + " | ".join(cells) + " |")
     return lines
 
@@ -597,8 +626,10 @@ def report(maps: "OrderedDict[str, List[Point]]", mode: str, figs: Dict[str, str
                   "Labels (F flat, St stripes, Sq squares, Hx hexagons, D disordered, C cellular, M mixed; "
                   "/4: f/4 response; ?: unsettled at the cap; †: box-limited, fewer than "
                   f"{LATTICE_POINTS} spots of its wavelength fit in the box, so no lattice label is possible "
-                  "there; –: finished without a label, failed; ·: not finished):", ""]
-        lines += label_grid(points) + ["", "The edge of the flat layer (increasing Γ at each f*):", ""]
+                  "there; –: finished without a label, failed; ·: not finished; →X: the label after the point's "
+                  "continuation, below):", ""]
+        lines += label_grid(points, continued_labels(cont, cont_docs or {})) + [
+            "", "The edge of the flat layer (increasing Γ at each f*):", ""]
         lines += onsets(points) + [""]
         settled = [q.settled_cycle for q in done if q.settle == "settled" and q.settled_cycle is not None]
         if settled:
@@ -621,7 +652,9 @@ def report(maps: "OrderedDict[str, List[Point]]", mode: str, figs: Dict[str, str
                   "Map points run on from their final states (python/mapslib/continuations.py; "
                   "docs/phase-diagrams.md, *Continuations*): strobed every cycle; the verdict is that of "
                   f"the frames of the last {VERDICT_CYCLES} cycles of the parity whose last frames have "
-                  "the larger signal-to-noise ratio.", ""]
+                  "the larger signal-to-noise ratio. It *ends in* its final label where that label has "
+                  f"held for the last {HOLD_CYCLES} cycles or carries {MAJORITY:.0%} of those frames, else "
+                  "in a mixed state.", ""]
         lines += continuations_table(cont, cont_docs or {}) + [""]
     with open(out_md + ".tmp", "w") as fh:
         fh.write("\n".join(lines) + "\n")
@@ -633,12 +666,12 @@ def draw_all(mode: str, results: str, fig_dir: str, report_path: str) -> Dict[st
     os.makedirs(fig_dir, exist_ok=True)
     maps = load(mode, results)
     figs = OrderedDict()
-    figs["phase diagrams"] = phase_diagrams(maps, mode, fig_dir)
+    cont = continuations(mode, [q.p for pts in maps.values() for q in pts])
+    docs = {n: read_digest(results, n) for r in cont for n in (r.name, r.point)}
+    figs["phase diagrams"] = phase_diagrams(maps, mode, fig_dir, continued_labels(cont, docs))
     for m in MAPS[mode]:
         figs[f"thumbnails, {m.name}"] = thumbnails(m.name, maps[m.name], m.material, fig_dir)
     figs["wavelength"] = wavelength(maps, mode, fig_dir)
-    cont = continuations(mode, [q.p for pts in maps.values() for q in pts])
-    docs = {n: read_digest(results, n) for r in cont for n in (r.name, r.point)}
     if cont:
         figs["continuations"] = continuations_figure(
             mode, cont, docs, {r.name: read_digest_arrays(results, r.name) for r in cont}, fig_dir)

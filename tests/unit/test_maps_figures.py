@@ -225,6 +225,29 @@ class ContinuationVerdict(unittest.TestCase):
         self.assertEqual(v["labels"], {"stripes": 32, "disordered": 18})   # 277..339 odd: 32
         self.assertEqual((v["final"], v["final_since"]), ("stripes", 277))
 
+    def test_what_it_ends_in(self):
+        # held 20 cycles (or more) -> the final label; else a 2/3 majority; else mixed
+        v = {"final": "stripes", "final_since": 300, "to_cycle": 320, "frames": 50,
+             "labels": {"stripes": 11, "disordered": 39}}
+        self.assertEqual(continuations.outcome(v), "stripes")
+        v.update(final_since=306, labels={"stripes": 34, "disordered": 16})   # 14 cycles, 68%
+        self.assertEqual(continuations.outcome(v), "stripes")
+        v.update(labels={"stripes": 33, "disordered": 17})                    # 14 cycles, 66%
+        self.assertEqual(continuations.outcome(v), "mixed")
+
+    def test_the_grid_marks_continued_points(self):
+        pts = grid([["squares", "disordered"]])
+        cont = [continuations.Continuation(name="frictional-0001-continued", file="x.toml",
+                                           start_from="frictional-0001", point="frictional-0001")]
+        docs = {"frictional-0001-continued": {"state": "finished", "verdict": {
+            "final": "stripes", "final_since": 100, "to_cycle": 200, "frames": 50,
+            "labels": {"stripes": 50}, "responses": {"f/4": 40, "undetermined": 10}}}}
+        labels = figures.continued_labels(cont, docs)
+        self.assertEqual(labels, {"frictional-0001": "St/4"})
+        self.assertEqual(figures.label_grid(pts, labels)[2], "| 2 | Sq | D →St/4 |")
+        docs["frictional-0001-continued"]["state"] = "stopped"                # unfinished: no mark
+        self.assertEqual(figures.continued_labels(cont, docs), {})
+
     def test_a_tie_takes_the_last_frames_parity_and_no_frames_no_verdict(self):
         f = self.frames(10)
         f["snr"] = [3.0] * 10
