@@ -183,7 +183,8 @@ def _legend(fig, seen, extra: Sequence[Line2D] = ()) -> None:
         handles.append(Line2D([], [], ls="", marker=marker, markersize=math.sqrt(size),
                               markerfacecolor="none" if hollow else colour,
                               markeredgecolor=colour if hollow else "k",
-                              label=pattern + (f" ({response})" if response else "")))
+                              label=pattern + (f" ({response})" if response else
+                                               "" if pattern == "flat" else " (response undetermined)")))
     handles += list(extra)
     fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 5), frameon=False,
                bbox_to_anchor=(0.5, -0.02), fontsize=9)
