@@ -45,6 +45,8 @@ def _number(text: str):
 
 
 class MapPipeline(Pipeline):
+    final_states_committed = False  # 4 MB per point, remade by --redo (.gitignore)
+
     def __init__(self, mode: str, runs: List[Run], *args, **kwargs):
         super().__init__(mode, runs, *args, **kwargs)
         self.maps: Dict[str, Map] = {m.name: m for m in MAPS[mode]}

@@ -94,6 +94,10 @@ def last_error_line(path: str) -> str:
 
 
 class Pipeline:
+    # The final states that runs start from are committed with results/ (and taken out of the
+    # tree once every run starting from them has finished); the maps keep theirs out (.gitignore).
+    final_states_committed = True
+
     def __init__(self, mode: str, runs: List[Run], out: str, results: str, binary: str, jobs: int,
                  budget_s: Optional[float] = None, fill: bool = False, pack_stopped: bool = True):
         self.mode, self.runs, self.out, self.binary, self.jobs = mode, runs, out, binary, jobs
@@ -306,12 +310,15 @@ class Pipeline:
         xz = os.path.join(self.results, dep, FINAL_STATE_XZ)
         if not rec.get("sha256") or not is_stored(xz):
             rel = os.path.relpath(xz, ROOT)
+            again = (f"--redo {dep},{r.name} runs both again: a run is reproducible from its seed, "
+                     f"so {dep} ends in the same state with the same engine")
+            if not self.final_states_committed:
+                return None, f"its initial state {dep} finished, but neither {dep_dir} nor {xz} is here ({again})"
             return None, (f"its initial state {dep} finished, but neither {dep_dir} nor {xz} is here "
                           f"(a final state is taken out of the tree once every run starting from it "
                           f"has finished: `git log --diff-filter=D -- {rel}` names the commit that "
                           f"removed it, and `git checkout <that commit>~1 -- {rel}` brings it back; or "
-                          f"--redo {dep},{r.name} runs both again: a run is reproducible from its seed, "
-                          f"so {dep} ends in the same state with the same engine)")
+                          f"{again})")
         try:
             path = unpack_final_state(xz, os.path.join(self.out, dep + FINAL_STATE_SUFFIX),
                                       rec["sha256"])

@@ -17,7 +17,9 @@
 #     and its point's final state is stored (final_state.bin.xz); with every run directory gone
 #     (another machine), --redo of the continuation starts it from that stored state and runs
 #     bit for bit as before (its energies, collision counts and strobed column densities; the
-#     checkpoints differ in the path of system.initial_state that they record);
+#     checkpoints differ in the path of system.initial_state that they record); with the stored
+#     state gone too, the continuation is refused with a message naming --redo of the point and
+#     the continuation, which then remakes the same continuation bit for bit;
 #   * a point stopped part way (the pipeline signalled with SIGTERM) is packed into its digest
 #     directory (resume.tar.xz); with its run directory gone (another machine), the next
 #     invocation unpacks it and resumes it, and it ends bit for bit as the uninterrupted point
@@ -115,6 +117,32 @@ PY
 else
   fail "continuation --redo from the stored state: exit $rc: $(tail -4 "$work/a4.log")"
 fi
+# ... and with neither the point's directory nor its stored state: refused, naming the way out
+# (--redo of both), which remakes the same continuation (the point is reproducible from its seed).
+rm -rf "$work/a/frictional" "$work/a/continue" "$work/a/results/frictional-0000/final_state.bin.xz"*
+nice -n 19 "$PY" "$MAPS" quick --binary "$OSC" --out "$work/a" --redo frictional-0000-continued > "$work/a5.log" 2>&1
+rc=$?
+if [ $rc -ne 0 ] && grep -q "skip   frictional-0000-continued: .*--redo frictional-0000,frictional-0000-continued" "$work/a5.log"; then
+  pass "continuation without its initial state: refused (exit $rc), naming --redo of both"
+else
+  fail "continuation without its initial state: exit $rc: $(grep frictional-0000-continued "$work/a5.log" | tail -2)"
+fi
+nice -n 19 "$PY" "$MAPS" quick --binary "$OSC" --out "$work/a" --redo frictional-0000,frictional-0000-continued > "$work/a6.log" 2>&1
+rc=$?
+same=$("$PY" - "$work/a/continue/frictional-0000-continued/results.h5" \
+  "$work/moved/continue/frictional-0000-continued/results.h5" <<'PY'
+import sys
+import h5py, numpy as np
+try:
+    a, b = (h5py.File(p, "r") for p in sys.argv[1:])
+except OSError as exc:
+    print(exc); sys.exit()
+keys = ("timeseries/E_trans", "timeseries/pair_collisions", "strobe/column_density")
+print(all(np.array_equal(a[k][()], b[k][()]) for k in keys))
+PY
+)
+[ $rc -eq 0 ] && [ "$same" = True ] && pass "--redo of the point and its continuation: the same continuation, bit for bit" \
+  || fail "--redo of both: exit $rc, same: $same: $(tail -3 "$work/a6.log")"
 
 # A point stopped part way and continued elsewhere: frictional-0002 (12 cycles, unsettled).
 nice -n 19 "$PY" "$MAPS" quick --binary "$OSC" --out "$work/b" --only frictional-0002 > "$work/b.log" 2>&1 &
