@@ -384,19 +384,19 @@ def continuations_figure(mode: str, runs: Sequence[Continuation], docs: Dict[str
         ax = row[0]
         y = np.array([order.index(PATTERN_LABELS.get(c, "disordered")) for c in pat])
         ax.scatter(cyc[~mine], y[~mine] - 0.15, s=6, color="0.7")
-        for k, name in enumerate(order):
-            sel = mine & (y == k)
-            if np.any(sel):
-                ax.scatter(cyc[sel], y[sel], s=16, marker=STYLE[name][0], color=STYLE[name][1])
+
+        def marks(c, codes, hollow):  # the verdict's parity, one symbol per label
+            c = np.asarray(c, float)
+            yy = np.array([order.index(PATTERN_LABELS.get(int(k), "disordered")) for k in codes])
+            for k, name in enumerate(order):
+                sel = (c.astype(int) % 2 == v["parity"]) & (yy == k)
+                if np.any(sel):
+                    ax.scatter(c[sel], yy[sel], s=16, marker=STYLE[name][0], linewidths=0.8,
+                               facecolors="none" if hollow else STYLE[name][1], edgecolors=STYLE[name][1])
+        marks(cyc, pat, False)
         before = (docs.get(r.point) or {}).get("frames") or {}
         if before.get("cycle"):  # the map point's measured frames: open markers
-            bc = np.asarray(before["cycle"], float)
-            by = np.array([order.index(PATTERN_LABELS.get(int(c), "disordered")) for c in before["pattern"]])
-            for k, name in enumerate(order):
-                sel = (bc.astype(int) % 2 == v["parity"]) & (by == k)
-                if np.any(sel):
-                    ax.scatter(bc[sel], by[sel], s=16, marker=STYLE[name][0], facecolors="none",
-                               edgecolors=STYLE[name][1], linewidths=0.8)
+            marks(before["cycle"], before["pattern"], True)
         ax.axvline(doc.get("start_cycle", 0) - 0.5, color="0.4", ls="--", lw=0.8)
         ax.axvspan(v["from_cycle"] - 0.5, v["to_cycle"] + 0.5, color="#fff2cc", zorder=0)
         ax.set_yticks(range(len(order)))

@@ -44,6 +44,13 @@ def _number(text: str):
     return v if np.isfinite(v) else None
 
 
+def keep_frame(st, i: int, cycle: int, doc: dict, arrays: Dict[str, np.ndarray]) -> None:
+    """Frame i's column density into a digest's arrays (the thumbnail), with its cycle and grid."""
+    arrays["column_density"] = for_display(st.column_density[i])
+    doc["column_density_cycle"] = int(cycle)
+    doc["grid"] = float(st.attrs.get("grid", 1.0))
+
+
 class MapPipeline(Pipeline):
     final_states_committed = False  # 4 MB per point, remade by --redo (.gitignore)
 
@@ -167,9 +174,7 @@ class MapPipeline(Pipeline):
                 hits = np.nonzero(st["cycle"][:len(st.column_density)] == want)[0] if want is not None else []
                 if len(hits):
                     i = int(hits[-1])
-                arrays["column_density"] = for_display(st.column_density[i])
-                doc["column_density_cycle"] = int(st["cycle"][i])
-                doc["grid"] = float(st.attrs.get("grid", 1.0))
+                keep_frame(st, i, int(st["cycle"][i]), doc, arrays)
         return doc, arrays
 
     def continuation_digest(self, r: Continuation, d: str) -> Tuple[dict, Dict[str, np.ndarray]]:
@@ -192,7 +197,5 @@ class MapPipeline(Pipeline):
             doc["frames"] = frames
             v = doc["verdict"] = verdict(frames)
             if v is not None and st.column_density is not None and v["last_frame"] < len(st.column_density):
-                arrays["column_density"] = for_display(st.column_density[v["last_frame"]])
-                doc["column_density_cycle"] = frames["cycle"][v["last_frame"]]
-                doc["grid"] = float(st.attrs.get("grid", 1.0))
+                keep_frame(st, v["last_frame"], frames["cycle"][v["last_frame"]], doc, arrays)
         return doc, arrays

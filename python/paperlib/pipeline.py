@@ -312,13 +312,12 @@ class Pipeline:
             rel = os.path.relpath(xz, ROOT)
             again = (f"--redo {dep},{r.name} runs both again: a run is reproducible from its seed, "
                      f"so {dep} ends in the same state with the same engine")
-            if not self.final_states_committed:
-                return None, f"its initial state {dep} finished, but neither {dep_dir} nor {xz} is here ({again})"
-            return None, (f"its initial state {dep} finished, but neither {dep_dir} nor {xz} is here "
-                          f"(a final state is taken out of the tree once every run starting from it "
-                          f"has finished: `git log --diff-filter=D -- {rel}` names the commit that "
-                          f"removed it, and `git checkout <that commit>~1 -- {rel}` brings it back; or "
-                          f"{again})")
+            if self.final_states_committed:
+                again = (f"a final state is taken out of the tree once every run starting from it "
+                         f"has finished: `git log --diff-filter=D -- {rel}` names the commit that "
+                         f"removed it, and `git checkout <that commit>~1 -- {rel}` brings it back; or "
+                         + again)
+            return None, f"its initial state {dep} finished, but neither {dep_dir} nor {xz} is here ({again})"
         try:
             path = unpack_final_state(xz, os.path.join(self.out, dep + FINAL_STATE_SUFFIX),
                                       rec["sha256"])
