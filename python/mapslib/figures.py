@@ -538,29 +538,41 @@ def label_grid(points: Sequence[Point], continued: Optional[Dict[str, str]] = No
 
 
 def onsets(points: Sequence[Point]) -> List[str]:
-    """Per f*: the highest Gamma of the flat layer below the first patterned point, and that
-    point's label (increasing Gamma): the edge of the flat layer, to within the grid step."""
+    """Per f*, from the finished points only (increasing Gamma): the lowest patterned point, the
+    highest flat point below it, the edge of the flat layer between them (their midpoint where
+    they are grid neighbours, else the interval), and the points below the patterned one not
+    finished yet. The edge stands only if those turn out flat: a patterned one lowers it."""
     fs, gs = grid_of(points)
     at = {(q.p.fstar, q.p.Gamma): q for q in points}
-    rows = ["| f* | last flat Γ | first patterned Γ (label) | onset Γ_c (midpoint) |", "|---|---|---|---|"]
+    rows = ["| f* | last flat Γ | first patterned Γ (label) | onset Γ_c | not finished below |",
+            "|---|---|---|---|---|"]
     for f in fs:
-        last_flat, first = None, None
+        last_flat, first, missing = None, None, []
         for g in gs:
             q = at.get((f, g))
             if q is None or q.region is None:
-                break
-            if q.pattern == "flat":
+                missing.append(g)
+            elif q.pattern == "flat":
                 last_flat = g
             else:
                 first = q
                 break
+        gap = [g for g in missing if (last_flat is None or g > last_flat)
+               and (first is None or g < first.p.Gamma)]
         if first is None:
-            rows.append(f"| {f:g} | {_g(last_flat)} | – | – |")
-            continue
-        mid = "–" if last_flat is None else f"{0.5 * (last_flat + first.p.Gamma):g}"
-        resp = f", {first.response}" if first.response else ""
-        rows.append(f"| {f:g} | {_g(last_flat)} | {first.p.Gamma:g} "
-                    f"({first.pattern}{resp}) | {mid} |")
+            edge = "–" if last_flat is None else f"> {last_flat:g}"
+            label = "–"
+        else:
+            resp = f", {first.response}" if first.response else ""
+            label = f"{first.p.Gamma:g} ({first.pattern}{resp})"
+            if last_flat is None:
+                edge = f"≤ {first.p.Gamma:g}"
+            elif gap:
+                edge = f"{last_flat:g}–{first.p.Gamma:g}"
+            else:
+                edge = f"{0.5 * (last_flat + first.p.Gamma):g}"
+        below = ", ".join(f"{g:g}" for g in missing) if missing else "none"
+        rows.append(f"| {f:g} | {_g(last_flat)} | {label} | {edge} | {below} |")
     return rows
 
 
@@ -630,7 +642,8 @@ def report(maps: "OrderedDict[str, List[Point]]", mode: str, figs: Dict[str, str
                   "there; –: finished without a label, failed; ·: not finished; →X: the label after the point's "
                   "continuation, below):", ""]
         lines += label_grid(points, continued_labels(cont, cont_docs or {})) + [
-            "", "The edge of the flat layer (increasing Γ at each f*):", ""]
+            "", "The edge of the flat layer (increasing Γ at each f*, from the finished points; it stands "
+            "only if the points not finished below it turn out flat):", ""]
         lines += onsets(points) + [""]
         settled = [q.settled_cycle for q in done if q.settle == "settled" and q.settled_cycle is not None]
         if settled:

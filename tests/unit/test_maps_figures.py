@@ -76,8 +76,31 @@ class Tables(unittest.TestCase):
         self.assertEqual(lines[2], "| 4 | Sq/4 | St? |")   # top row first; ? unsettled
         self.assertEqual(lines[4], "| 2 | F | F |")
         onsets = figures.onsets(pts)
-        self.assertIn("| 0.2 | 3 | 4 (squares, f/4) | 3.5 |", onsets)
-        self.assertIn("| 0.3 | 2 | 3 (stripes, f/2) | 2.5 |", onsets)
+        self.assertIn("| 0.2 | 3 | 4 (squares, f/4) | 3.5 | none |", onsets)
+        self.assertIn("| 0.3 | 2 | 3 (stripes, f/2) | 2.5 | none |", onsets)
+
+    def test_onsets_from_a_column_with_points_not_finished(self):
+        """Reference, by hand: the edge is bounded by the finished points, and every unfinished
+        point below the first patterned one is listed (a pattern there would lower the edge)."""
+        pts = grid([["flat", "flat", "flat", "flat"], ["flat", "flat", "flat", "flat"],
+                    ["flat", "squares", "flat", "flat"], ["stripes", "stripes", "flat", "flat"]])
+        for i in (0, 4, 1, 5, 6, 3, 7, 11):   # not finished (index = 4 row + column), see below
+            q = pts[i]
+            pts[i] = point("frictional", i, q.p.Gamma, q.p.fstar, "flat", state="running")
+        onsets = figures.onsets(pts)
+        # f* 0.2: 2, 3 running; 4 flat; 5 stripes -> the neighbours 4 | 5
+        self.assertIn("| 0.2 | 4 | 5 (stripes, f/2) | 4.5 | 2, 3 |", onsets)
+        # f* 0.3: 2, 3 running; 4 squares -> at most 4
+        self.assertIn("| 0.3 | – | 4 (squares, f/2) | ≤ 4 | 2, 3 |", onsets)
+        # f* 0.4: 2 flat, 3 running, 4 flat, 5 flat -> no pattern; the flat layer reaches 5
+        self.assertIn("| 0.4 | 5 | – | > 5 | 3 |", onsets)
+        # f* 0.5: 2, 3, 4 running, 5 flat
+        self.assertIn("| 0.5 | 5 | – | > 5 | 2, 3, 4 |", onsets)
+        pts[6] = point("frictional", 6, 3.0, 0.4, "flat")
+        pts[10] = point("frictional", 10, 4.0, 0.4, "flat", state="running")
+        pts[14] = point("frictional", 14, 5.0, 0.4, "stripes")
+        # f* 0.4: 2, 3 flat, 4 running, 5 stripes -> between 3 and 5
+        self.assertIn("| 0.4 | 3 | 5 (stripes, f/2) | 3–5 | 4 |", figures.onsets(pts))
 
 
 class BoxLimited(unittest.TestCase):
