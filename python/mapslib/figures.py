@@ -557,8 +557,6 @@ def onsets(points: Sequence[Point]) -> List[str]:
             else:
                 first = q
                 break
-        gap = [g for g in missing if (last_flat is None or g > last_flat)
-               and (first is None or g < first.p.Gamma)]
         if first is None:
             edge = "–" if last_flat is None else f"> {last_flat:g}"
             label = "–"
@@ -567,7 +565,7 @@ def onsets(points: Sequence[Point]) -> List[str]:
             label = f"{first.p.Gamma:g} ({first.pattern}{resp})"
             if last_flat is None:
                 edge = f"≤ {first.p.Gamma:g}"
-            elif gap:
+            elif any(g > last_flat for g in missing):  # unfinished between the two
                 edge = f"{last_flat:g}–{first.p.Gamma:g}"
             else:
                 edge = f"{0.5 * (last_flat + first.p.Gamma):g}"
