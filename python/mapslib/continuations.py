@@ -40,8 +40,9 @@ MAJORITY = 2.0 / 3.0
 
 # (point, cycles, why): the continuations of each mode. Full: the three points of the first
 # comparison (docs/phase-diagrams.md) where the 40-120-cycle label left the published pattern
-# open, and two frictionless points at the conditions of panels a and c/d, where the paper's
-# claim (only stripes without friction) is put to the test; quick: one short continuation, so
+# open, two frictionless points at the conditions of panels a and c/d, where the paper's claim
+# (only stripes without friction) is put to the test, and the one frictionless map point whose
+# label is a lattice other than stripes (squares at (4.5, 0.3)); quick: one short continuation, so
 # that the chain runs in the pipeline's e2e test.
 CONTINUATIONS = {
     "full": [
@@ -52,6 +53,8 @@ CONTINUATIONS = {
                                    "hexagons here (panel c/d, (4.0, 0.38))"),
         ("frictionless-0017", 200, "Moon et al. 2004: without friction only stripes; with friction "
                                    "squares here (panel a, (3.0, 0.27))"),
+        ("frictionless-0041", 300, "Moon et al. 2004: without friction only stripes; the map "
+                                   "point ended in f/2 squares, λ 33.5σ (4.5, 0.3)"),
     ],
     "quick": [
         ("frictional-0000", 4, "the chain of a continuation (a map point's final state run on)"),
