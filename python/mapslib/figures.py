@@ -60,6 +60,10 @@ BIZON_1998_H = 5.42
 # where that is fewer, the label cannot be a lattice whatever the layer does: "box-limited".
 LATTICE_POINTS = 7
 BOX_LIMITED = "†"
+# A patterned point whose response (f/2 or f/4) is undetermined is drawn in its pattern's colour
+# mixed with this much white, without an outline (_fill): neither filled-and-outlined (f/2) nor
+# hollow (f/4).
+UNDETERMINED_WHITE = 0.6
 FSTAR_LABEL, GAMMA_LABEL = r"$f^* = f\,\sqrt{H/g}$", r"$\Gamma = A\,(2\pi f)^2/g$"
 from plot_sweep import UNSETTLED  # noqa: E402
 
@@ -139,9 +143,9 @@ def _draw_point(ax, q: Point) -> None:
         ax.scatter([x], [y], marker=".", color="#bbbbbb", s=20, zorder=2)
         return
     marker, colour, size = STYLE[q.pattern]
-    hollow = q.response == "f/4" and q.pattern != "flat"
-    ax.scatter([x], [y], marker=marker, s=size, zorder=3, linewidths=1.4 if hollow else 0.6,
-               facecolors="none" if hollow else colour, edgecolors=colour if hollow else "k")
+    face, edge, width = _fill(q.pattern, q.response, colour)
+    ax.scatter([x], [y], marker=marker, s=size, zorder=3, linewidths=width, facecolors=face,
+               edgecolors=edge)
     if q.unsettled:
         ax.scatter([x], [y], marker="o", s=size * 3.2, facecolors="none", edgecolors=UNSETTLED,
                    linewidths=1.0, linestyle="--", zorder=4)
@@ -174,15 +178,27 @@ def boundaries(points: Sequence[Point]) -> List[Tuple[Tuple[float, float], Tuple
     return segs
 
 
+def _fill(pattern: str, response: str, colour: str) -> Tuple[str, str, float]:
+    """(face colour, edge colour, edge width) of a label's symbol: filled and outlined for an
+    f/2 response (and for flat), hollow for f/4, pale and without an outline where the response
+    is undetermined (a box-scale pattern whose strobed frames do not tell f/2 from f/4)."""
+    if pattern == "flat" or response == "f/2":
+        return colour, "k", 0.6
+    if response == "f/4":
+        return "none", colour, 1.4
+    pale = matplotlib.colors.to_hex([(1 - UNDETERMINED_WHITE) * c + UNDETERMINED_WHITE
+                                     for c in matplotlib.colors.to_rgb(colour)])
+    return pale, pale, 0.6
+
+
 def _legend(fig, seen, extra: Sequence[Line2D] = ()) -> None:
     order = list(STYLE)
     handles = []
     for pattern, response in sorted(seen, key=lambda pr: (order.index(pr[0]), pr[1])):
         marker, colour, size = STYLE[pattern]
-        hollow = response == "f/4"
+        face, edge, width = _fill(pattern, response, colour)
         handles.append(Line2D([], [], ls="", marker=marker, markersize=math.sqrt(size),
-                              markerfacecolor="none" if hollow else colour,
-                              markeredgecolor=colour if hollow else "k",
+                              markerfacecolor=face, markeredgecolor=edge, markeredgewidth=width,
                               label=pattern + (f" ({response})" if response else
                                                "" if pattern == "flat" else " (response undetermined)")))
     handles += list(extra)

@@ -117,6 +117,20 @@ class BoxLimited(unittest.TestCase):
         self.assertEqual(figures.label_grid(pts)[2], "| 2 | D† | Sq | F | · |")
 
 
+class Symbols(unittest.TestCase):
+    """Reference: the legend of phase-diagrams.png (figures._fill): f/2 filled and outlined in
+    black, f/4 hollow in the pattern's colour, an undetermined response pale (the colour 60% of
+    the way to white: #444444 -> #b4b4b4) without an outline; flat is filled whatever its
+    response field says. The three must differ, or the legend cannot tell them apart."""
+
+    def test_the_three_responses_look_different(self):
+        grey = "#444444"
+        self.assertEqual(figures._fill("disordered", "f/2", grey), (grey, "k", 0.6))
+        self.assertEqual(figures._fill("disordered", "f/4", grey), ("none", grey, 1.4))
+        self.assertEqual(figures._fill("disordered", "", grey), ("#b4b4b4", "#b4b4b4", 0.6))
+        self.assertEqual(figures._fill("flat", "", grey), (grey, "k", 0.6))
+
+
 class MeasuredCost(unittest.TestCase):
     """Reference, by hand: collisions / (N cycles_done) per point; what is left = rate x N x
     cycles left (least: warm-up + frames x strobe_every; most: the cap), a point not run taking
