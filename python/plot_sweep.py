@@ -6,7 +6,7 @@
 Reads SWEEP_DIR/summary.csv (one row per point, docs/outputs.md "Sweep directories") and writes
   phase-diagram.png  Gamma against f*, one symbol and colour per pattern type (flat, stripes,
                      squares, hexagons, disordered, cellular; mixed: no majority), filled for an f/2
-                     response and open for f/4
+                     response, open for f/4 and pale where it is undetermined
                      (the `response` column), as in the phase diagrams of vibrated-layer papers;
                      a dashed red ring: unsettled (`settle`: the settle rule's cap was reached);
                      one panel per combination of the other axes (e.g. grains.mu = 0 and 0.5)
@@ -35,6 +35,7 @@ import numpy as np  # noqa: E402
 import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.colors  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
 DPI = 130
@@ -50,6 +51,10 @@ STYLE = OrderedDict([
 ])
 PATTERNED = ("stripes", "squares", "hexagons")
 UNSETTLED = "#e31a1c"  # the ring of a point that reached the settle rule's cap unsettled
+# A patterned point whose response (f/2 or f/4) is undetermined is drawn in its pattern's colour
+# mixed with this much white, without an outline (symbol_fill): neither filled-and-outlined (f/2)
+# nor hollow (f/4).
+UNDETERMINED_WHITE = 0.6
 DRIVE_KEYS = ("Gamma", "fstar", "A", "f")  # axes that place a point in the (f*, Gamma) plane
 
 
@@ -101,6 +106,41 @@ def make_grid(n: int, width: float = 5.2, height: float = 4.4):
     return fig, list(axs.flat[:n])
 
 
+def symbol_fill(pattern: str, response: str, colour: str) -> Tuple[str, str, float]:
+    """(face colour, edge colour, edge width) of a label's symbol: filled and outlined for an
+    f/2 response (and for flat), hollow for f/4, pale and without an outline where the response
+    is undetermined (a box-scale pattern whose strobed frames do not tell f/2 from f/4)."""
+    if pattern == "flat" or response == "f/2":
+        return colour, "k", 0.6
+    if response == "f/4":
+        return "none", colour, 1.4
+    pale = matplotlib.colors.to_hex([(1 - UNDETERMINED_WHITE) * c + UNDETERMINED_WHITE
+                                     for c in matplotlib.colors.to_rgb(colour)])
+    return pale, pale, 0.6
+
+
+def draw_symbol(ax, x: float, y: float, pattern: str, response: str, unsettled: bool) -> None:
+    """One labelled point of a phase diagram (STYLE, symbol_fill), ringed in dashed red when it
+    reached the settle rule's cap unsettled (src/analysis/settle.hpp)."""
+    marker, colour, size = STYLE[pattern]
+    face, edge, width = symbol_fill(pattern, response, colour)
+    ax.scatter([x], [y], marker=marker, s=size, zorder=3, linewidths=width, facecolors=face,
+               edgecolors=edge)
+    if unsettled:
+        ax.scatter([x], [y], marker="o", s=size * 3.2, facecolors="none", edgecolors=UNSETTLED,
+                   linewidths=1.0, linestyle="--", zorder=4)
+
+
+def legend_symbol(pattern: str, response: str) -> Line2D:
+    """The legend entry of a (pattern, response) drawn by draw_symbol."""
+    marker, colour, size = STYLE[pattern]
+    face, edge, width = symbol_fill(pattern, response, colour)
+    label = pattern + (f" ({response})" if response else
+                       "" if pattern == "flat" else " (response undetermined)")
+    return Line2D([], [], ls="", marker=marker, markersize=math.sqrt(size), markerfacecolor=face,
+                  markeredgecolor=edge, markeredgewidth=width, label=label)
+
+
 def phase_diagram(axes: Sequence[str], rows: Sequence[Dict[str, str]], out: str, title: str) -> None:
     others = panel_axes(axes)
     groups = panels(rows, others)
@@ -114,14 +154,9 @@ def phase_diagram(axes: Sequence[str], rows: Sequence[Dict[str, str]], out: str,
                 ax.scatter([x], [y], marker=".", color="#cccccc", s=20, zorder=1)
                 seen.setdefault(("not finished", ""), None)
                 continue
-            marker, colour, size = STYLE[pattern]
-            hollow = response == "f/4"
-            ax.scatter([x], [y], marker=marker, s=size, zorder=3, linewidths=1.4 if hollow else 0.6,
-                       facecolors="none" if hollow else colour, edgecolors=colour if hollow else "k")
+            draw_symbol(ax, x, y, pattern, response, r.get("settle") == "unsettled")
             seen.setdefault((pattern, response if pattern != "flat" else ""), None)
-            if r.get("settle") == "unsettled":  # the settle rule's cap reached (src/analysis/settle.hpp)
-                ax.scatter([x], [y], marker="o", s=size * 3.2, facecolors="none", edgecolors=UNSETTLED,
-                           linewidths=1.0, linestyle="--", zorder=4)
+            if r.get("settle") == "unsettled":
                 seen.setdefault(("unsettled", ""), None)
         ax.set_xlabel(r"$f^* = f\,\sqrt{H/g}$")
         ax.set_ylabel(r"$\Gamma = A\,(2\pi f)^2/g$")
@@ -138,12 +173,7 @@ def phase_diagram(axes: Sequence[str], rows: Sequence[Dict[str, str]], out: str,
         if pattern == "not finished":
             handles.append(Line2D([], [], ls="", marker=".", color="#cccccc", label="not finished / no data"))
             continue
-        marker, colour, size = STYLE[pattern]
-        hollow = response == "f/4"
-        label = pattern + (f" ({response})" if response else "")
-        handles.append(Line2D([], [], ls="", marker=marker, markersize=math.sqrt(size),
-                              markerfacecolor="none" if hollow else colour,
-                              markeredgecolor=colour if hollow else "k", label=label))
+        handles.append(legend_symbol(pattern, response))
     if handles:
         fig.legend(handles=handles, loc="upper center", ncol=min(len(handles), 5), frameon=False,
                    bbox_to_anchor=(0.5, 1.0))

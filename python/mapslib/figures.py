@@ -19,7 +19,6 @@ settle statistics, the cost so far; the continuations' verdicts."""
 from __future__ import annotations
 
 import csv
-import math
 import os
 from collections import OrderedDict
 from typing import Dict, List, Optional, Sequence, Tuple
@@ -34,7 +33,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 from paperlib.results import read_digest, read_digest_arrays  # noqa: E402
-from plot_sweep import STYLE  # noqa: E402  (one set of symbols for every phase diagram)
+from plot_sweep import STYLE, UNSETTLED, draw_symbol, legend_symbol  # noqa: E402  (one set of symbols for every phase diagram)
 
 from oscillon_io import PATTERN_LABELS  # noqa: E402
 
@@ -61,12 +60,7 @@ BIZON_1998_H = 5.42
 # where that is fewer, the label cannot be a lattice whatever the layer does: "box-limited".
 LATTICE_POINTS = 7
 BOX_LIMITED = "†"
-# A patterned point whose response (f/2 or f/4) is undetermined is drawn in its pattern's colour
-# mixed with this much white, without an outline (_fill): neither filled-and-outlined (f/2) nor
-# hollow (f/4).
-UNDETERMINED_WHITE = 0.6
 FSTAR_LABEL, GAMMA_LABEL = r"$f^* = f\,\sqrt{H/g}$", r"$\Gamma = A\,(2\pi f)^2/g$"
-from plot_sweep import UNSETTLED  # noqa: E402
 
 
 def dispersion(fstar: np.ndarray, exponent: Optional[float] = None) -> np.ndarray:
@@ -143,13 +137,7 @@ def _draw_point(ax, q: Point) -> None:
     if q.region is None:
         ax.scatter([x], [y], marker=".", color="#bbbbbb", s=20, zorder=2)
         return
-    marker, colour, size = STYLE[q.pattern]
-    face, edge, width = _fill(q.pattern, q.response, colour)
-    ax.scatter([x], [y], marker=marker, s=size, zorder=3, linewidths=width, facecolors=face,
-               edgecolors=edge)
-    if q.unsettled:
-        ax.scatter([x], [y], marker="o", s=size * 3.2, facecolors="none", edgecolors=UNSETTLED,
-                   linewidths=1.0, linestyle="--", zorder=4)
+    draw_symbol(ax, x, y, q.pattern, q.response, q.unsettled)
     if q.box_limited:
         ax.annotate(BOX_LIMITED, (x, y), xytext=(5, 3), textcoords="offset points", fontsize=9, zorder=6)
 
@@ -179,29 +167,11 @@ def boundaries(points: Sequence[Point]) -> List[Tuple[Tuple[float, float], Tuple
     return segs
 
 
-def _fill(pattern: str, response: str, colour: str) -> Tuple[str, str, float]:
-    """(face colour, edge colour, edge width) of a label's symbol: filled and outlined for an
-    f/2 response (and for flat), hollow for f/4, pale and without an outline where the response
-    is undetermined (a box-scale pattern whose strobed frames do not tell f/2 from f/4)."""
-    if pattern == "flat" or response == "f/2":
-        return colour, "k", 0.6
-    if response == "f/4":
-        return "none", colour, 1.4
-    pale = matplotlib.colors.to_hex([(1 - UNDETERMINED_WHITE) * c + UNDETERMINED_WHITE
-                                     for c in matplotlib.colors.to_rgb(colour)])
-    return pale, pale, 0.6
-
-
 def _legend(fig, seen, extra: Sequence[Line2D] = ()) -> None:
     order = list(STYLE)
     handles = []
     for pattern, response in sorted(seen, key=lambda pr: (order.index(pr[0]), pr[1])):
-        marker, colour, size = STYLE[pattern]
-        face, edge, width = _fill(pattern, response, colour)
-        handles.append(Line2D([], [], ls="", marker=marker, markersize=math.sqrt(size),
-                              markerfacecolor=face, markeredgecolor=edge, markeredgewidth=width,
-                              label=pattern + (f" ({response})" if response else
-                                               "" if pattern == "flat" else " (response undetermined)")))
+        handles.append(legend_symbol(pattern, response))
     handles += list(extra)
     fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 5), frameon=False,
                bbox_to_anchor=(0.5, -0.02), fontsize=9)

@@ -18,6 +18,9 @@ import paper_module  # noqa: F401  (exits 77 without numpy/h5py; python/ on the 
 import mapslib  # noqa: E402,F401
 from mapslib import continuations, figures, maps  # noqa: E402
 import numpy as np  # noqa: E402
+import matplotlib.colors  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import plot_sweep  # noqa: E402
 
 
 def point(m, i, g, f, pattern, response="f/2", settle="settled", state="finished", wavelength=3.0):
@@ -118,17 +121,48 @@ class BoxLimited(unittest.TestCase):
 
 
 class Symbols(unittest.TestCase):
-    """Reference: the legend of phase-diagrams.png (figures._fill): f/2 filled and outlined in
-    black, f/4 hollow in the pattern's colour, an undetermined response pale (the colour 60% of
-    the way to white: #444444 -> #b4b4b4) without an outline; flat is filled whatever its
-    response field says. The three must differ, or the legend cannot tell them apart."""
+    """Reference: the legend of phase-diagrams.png and of the sweep's phase-diagram.png (one rule,
+    plot_sweep.symbol_fill): f/2 filled and outlined in black, f/4 hollow in the pattern's colour,
+    an undetermined response pale (the colour 60% of the way to white: #444444 -> #b4b4b4) without
+    an outline; flat is filled whatever its response field says. The three must differ, or the
+    legend cannot tell them apart; and the maps and the sweep plot must draw a point alike."""
 
     def test_the_three_responses_look_different(self):
         grey = "#444444"
-        self.assertEqual(figures._fill("disordered", "f/2", grey), (grey, "k", 0.6))
-        self.assertEqual(figures._fill("disordered", "f/4", grey), ("none", grey, 1.4))
-        self.assertEqual(figures._fill("disordered", "", grey), ("#b4b4b4", "#b4b4b4", 0.6))
-        self.assertEqual(figures._fill("flat", "", grey), (grey, "k", 0.6))
+        self.assertEqual(plot_sweep.symbol_fill("disordered", "f/2", grey), (grey, "k", 0.6))
+        self.assertEqual(plot_sweep.symbol_fill("disordered", "f/4", grey), ("none", grey, 1.4))
+        self.assertEqual(plot_sweep.symbol_fill("disordered", "", grey), ("#b4b4b4", "#b4b4b4", 0.6))
+        self.assertEqual(plot_sweep.symbol_fill("flat", "", grey), (grey, "k", 0.6))
+
+    def faces(self, draw):
+        fig, ax = plt.subplots()
+        draw(ax)
+        out = [tuple(np.round(c.get_facecolor()[0], 3)) if len(c.get_facecolor()) else None
+               for c in ax.collections]
+        plt.close(fig)
+        return out
+
+    def test_the_maps_and_the_sweep_plot_draw_a_point_alike(self):
+        pale = tuple(np.round(matplotlib.colors.to_rgba("#b4b4b4"), 3))
+        q = point("frictional", 0, 3.0, 0.2, "disordered", response="", settle="unsettled")
+        from_map = self.faces(lambda ax: figures._draw_point(ax, q))
+        self.assertEqual(from_map[0], pale)
+        self.assertEqual(len(from_map), 2)              # the symbol and its dashed unsettled ring
+        rows = [{"fstar": "0.2", "Gamma": "3", "pattern": "disordered", "response": "", "state": "finished",
+                 "settle": "unsettled"}]
+        with tempfile.TemporaryDirectory() as d:
+            drawn = []
+            real = plot_sweep.draw_symbol
+            plot_sweep.draw_symbol = lambda *a: drawn.append(a) or real(*a)
+            try:
+                plot_sweep.phase_diagram(["Gamma", "fstar"], rows, os.path.join(d, "p.png"), "t")
+            finally:
+                plot_sweep.draw_symbol = real
+            self.assertTrue(os.path.getsize(os.path.join(d, "p.png")) > 0)
+        self.assertEqual([a[1:] for a in drawn], [(0.2, 3.0, "disordered", "", True)])
+        self.assertEqual(self.faces(lambda ax: plot_sweep.draw_symbol(ax, *drawn[0][1:])), from_map)
+        self.assertEqual(plot_sweep.legend_symbol("disordered", "").get_label(),
+                         "disordered (response undetermined)")
 
 
 class MeasuredCost(unittest.TestCase):
