@@ -13,13 +13,14 @@ ProgressReporter::ProgressReporter(std::int64_t total_cycles, double interval_se
       tty_(isatty(fileno(out)) != 0), out_(out), session_start_(Clock::now()), start_(session_start_),
       last_print_(start_) {}
 
+void ProgressReporter::on_session_start(const sim::Engine& e, const sim::Context& ctx) {
+  start_cycle_ = ctx.position.cycle;  // rates count from here: not the checkpoint's loading
+  start_collisions_ = e.counters().collisions();
+  start_ = last_print_ = Clock::now();
+}
+
 void ProgressReporter::on_cycle_end(const sim::Engine& e, const sim::Context& ctx) {
   if (quiet_) return;
-  if (start_cycle_ < 0) {  // rates count from the first cycle this session completed
-    start_cycle_ = ctx.position.cycle;
-    start_collisions_ = e.counters().collisions();
-    start_ = Clock::now();
-  }
   const auto now = Clock::now();
   if (std::chrono::duration<double>(now - last_print_).count() >= (tty_ ? 0.25 : interval_)) {
     print(e, ctx, false);
@@ -37,7 +38,7 @@ void ProgressReporter::on_finish(const sim::Engine& e, const sim::Context& ctx) 
 void ProgressReporter::print(const sim::Engine& e, const sim::Context& ctx, bool final) {
   const double wall = std::chrono::duration<double>(Clock::now() - start_).count();
   const std::int64_t done = ctx.position.cycle;
-  const double cycles = static_cast<double>(done - std::max<std::int64_t>(start_cycle_, 0));
+  const double cycles = static_cast<double>(done - start_cycle_);
   const double collisions = static_cast<double>(e.counters().collisions() - start_collisions_);
   const double cycle_rate = wall > 0 ? cycles / wall : 0.0;
   const double eta = cycle_rate > 0 ? static_cast<double>(total_ - done) / cycle_rate : 0.0;

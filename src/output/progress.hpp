@@ -13,6 +13,7 @@ namespace osc::output {
 class ProgressReporter : public sim::Observer {
  public:
   ProgressReporter(std::int64_t total_cycles, double interval_seconds, bool quiet, std::FILE* out = stderr);
+  void on_session_start(const sim::Engine& e, const sim::Context& ctx) override;
   void on_cycle_end(const sim::Engine& e, const sim::Context& ctx) override;
   void on_finish(const sim::Engine& e, const sim::Context& ctx) override;
 
@@ -24,9 +25,9 @@ class ProgressReporter : public sim::Observer {
   bool quiet_, tty_;
   std::FILE* out_;
   Clock::time_point session_start_;      // when this session's reporter was made
-  Clock::time_point start_, last_print_;  // start_: the first completed cycle (rates count from it)
-  std::uint64_t start_collisions_ = 0;  // at the first completed cycle of this session
-  std::int64_t start_cycle_ = -1;
+  Clock::time_point start_, last_print_;  // start_: the session's first cycle began (rates count from it)
+  std::uint64_t start_collisions_ = 0;  // when the session's first cycle began
+  std::int64_t start_cycle_ = 0;
 };
 
 }  // namespace osc::output

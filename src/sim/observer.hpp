@@ -45,6 +45,8 @@ class Observer {
   // When on_sample is wanted (default: never).
   virtual Trigger trigger() const { return {}; }
   virtual void on_sample(const Engine&, const Context&, const Sample&) {}
+  // When a session of the run begins (fresh or resumed), before its first cycle.
+  virtual void on_session_start(const Engine&, const Context&) {}
   // After every completed cycle (the engine is synchronized at the boundary).
   virtual void on_cycle_end(const Engine&, const Context&) {}
   // At the start of each stage, after its parameters took effect.

@@ -43,6 +43,7 @@ void Simulation::to_next_stage_if_done() {
 Simulation::Outcome Simulation::run(const std::function<bool()>& stop) {
   const auto n_stages = static_cast<std::int32_t>(config_.stages.size());
   to_next_stage_if_done();
+  for (auto* o : observers_) o->on_session_start(engine_, context());
   while (pos_.stage < n_stages) {
     if (!cycle_ && an_observer_ends_run()) {
       ended_early_ = true;

@@ -3,7 +3,7 @@
 # status.json "interrupted" (it used to leave "running"); `oscillon resume` continues from the
 # last checkpoint and finishes. The last progress line reads "finished in N s"; run --help lists
 # the exit statuses. Reference: src/app/commands.hpp (exit statuses), docs/outputs.md
-# (status.json).
+# (status.json); src/output/progress.hpp (the progress line).
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 e2e_init test_double_interrupt "$@"
 
@@ -37,6 +37,15 @@ state=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["state"])'
 last=$(grep "collisions/s" "$work/p.err" | tail -1)
 grep -Eq "cycle 3/3 .*\| finished in [0-9]+ s$" <<<"$last" && ! grep -q "ETA done" "$work/p.err" \
   && pass "the last progress line: ...| finished in N s" || fail "last progress line: $last"
+
+# A session of one cycle still gives its collision rate: rates count from the session's start
+# (Observer::on_session_start), not from its first completed cycle (which made this "0
+# collisions/s", as it did for every first cycle of a resumed slow map point).
+"$OSC" run -o "$work/one" --force --set system.N=300 --set system.Lx=12 --set system.Ly=12 --set stage.1.cycles=1 \
+  --set output.gsd_every=0 2> "$work/one.err" > /dev/null
+last=$(grep "collisions/s" "$work/one.err" | tail -1)
+grep -Eq "cycle 1/1 .*\| [1-9][0-9.e+]* collisions/s \| finished in" <<<"$last" \
+  && pass "a one-cycle session reports its collision rate" || fail "one-cycle progress line: $last"
 
 "$OSC" run --help | grep -q "130 a second Ctrl-C" && pass "run --help lists the exit statuses, 130 included" \
   || fail "run --help: $("$OSC" run --help | tail -5)"
