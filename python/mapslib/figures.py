@@ -80,6 +80,7 @@ class Point:
         self.response = s.get("response") or ""
         self.settle = s.get("settle") or self.doc.get("settle", "")
         self.wavelength = s.get("pattern_wavelength")
+        self.amplitude = s.get("amplitude")  # the envelope's dominant mode, mean of the last frames [sigma]
         self.H = s.get("H") or self.doc.get("H")
         self.wall_s = self.doc.get("wall_s") or 0.0
         self.collisions = self.doc.get("collisions") or 0.0
@@ -525,10 +526,12 @@ def label_grid(points: Sequence[Point], continued: Optional[Dict[str, str]] = No
 
 
 def onsets(points: Sequence[Point]) -> List[str]:
-    """Per f*, from the finished points only (increasing Gamma): the lowest patterned point, the
-    highest flat point below it, the edge of the flat layer between them (their midpoint where
-    they are grid neighbours, else the interval), and the points below the patterned one not
-    finished yet. The edge stands only if those turn out flat: a patterned one lowers it."""
+    """Per f*, from the finished points only (increasing Gamma): the lowest patterned point (its
+    label, † where box-limited, its wavelength and envelope amplitude: a weak box-scale mode
+    reads differently from a standing wave), the highest flat point below it, the edge of the
+    flat layer between them (their midpoint where they are grid neighbours, else the interval),
+    and the points below the patterned one not finished yet. The edge stands only if those turn
+    out flat: a patterned one lowers it."""
     fs, gs = grid_of(points)
     at = {(q.p.fstar, q.p.Gamma): q for q in points}
     rows = ["| f* | last flat Γ | first patterned Γ (label) | onset Γ_c | not finished below |",
@@ -549,7 +552,10 @@ def onsets(points: Sequence[Point]) -> List[str]:
             label = "–"
         else:
             resp = f", {first.response}" if first.response else ""
-            label = f"{first.p.Gamma:g} ({first.pattern}{resp})"
+            size = "; ".join(x for x in (f"λ {first.wavelength:.0f}σ" if first.wavelength else "",
+                                         f"amplitude {first.amplitude:.2f}σ" if first.amplitude else "") if x)
+            label = (f"{first.p.Gamma:g} ({first.pattern}{BOX_LIMITED if first.box_limited else ''}{resp}"
+                     + (f"; {size}" if size else "") + ")")
             if last_flat is None:
                 edge = f"≤ {first.p.Gamma:g}"
             elif any(g > last_flat for g in missing):  # unfinished between the two
@@ -559,6 +565,13 @@ def onsets(points: Sequence[Point]) -> List[str]:
         below = ", ".join(f"{g:g}" for g in missing) if missing else "none"
         rows.append(f"| {f:g} | {_g(last_flat)} | {label} | {edge} | {below} |")
     return rows
+
+
+def flat_amplitudes(points: Sequence[Point]) -> str:
+    """", the flat points' own: 0.06–0.98σ": the range of the envelope amplitude over the map's
+    finished flat points (the scale against which a weak patterned point is read); "" if none."""
+    a = [q.amplitude for q in points if q.region == ("flat", "") and q.amplitude is not None]
+    return f"; the flat points' own: {min(a):.2f}–{max(a):.2f}σ" if a else ""
 
 
 def cost_grid(points: Sequence[Point]) -> List[str]:
@@ -628,7 +641,9 @@ def report(maps: "OrderedDict[str, List[Point]]", mode: str, figs: Dict[str, str
                   "continuation, below):", ""]
         lines += label_grid(points, continued_labels(cont, cont_docs or {})) + [
             "", "The edge of the flat layer (increasing Γ at each f*, from the finished points; it stands "
-            "only if the points not finished below it turn out flat):", ""]
+            "only if the points not finished below it turn out flat; the first patterned point with its "
+            "wavelength and the amplitude of its envelope's dominant mode, which tells a standing wave "
+            f"from a weak box-scale mode{flat_amplitudes(points)}):", ""]
         lines += onsets(points) + [""]
         settled = [q.settled_cycle for q in done if q.settle == "settled" and q.settled_cycle is not None]
         if settled:

@@ -23,11 +23,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import plot_sweep  # noqa: E402
 
 
-def point(m, i, g, f, pattern, response="f/2", settle="settled", state="finished", wavelength=3.0):
+def point(m, i, g, f, pattern, response="f/2", settle="settled", state="finished", wavelength=3.0, amplitude=None):
     p = maps.MapPoint(name=f"{m}-{i:04d}", file="x.toml", map=m, point=f"{i:04d}", index=i, Gamma=g, fstar=f)
     doc = {"state": state, "N": 100, "Lx": 10.0, "Ly": 10.0, "H": 2.0, "wall_s": 10.0, "collisions": 1e6,
            "summary": {"pattern": pattern, "response": response, "settle": settle, "pattern_wavelength": wavelength,
-                       "H": 2.0, "settled_cycle": 30.0}}
+                       "amplitude": amplitude, "H": 2.0, "settled_cycle": 30.0}}
     return figures.Point(p, doc, {"column_density": np.full((10, 10), 5, np.uint8)})
 
 
@@ -79,8 +79,8 @@ class Tables(unittest.TestCase):
         self.assertEqual(lines[2], "| 4 | Sq/4 | St? |")   # top row first; ? unsettled
         self.assertEqual(lines[4], "| 2 | F | F |")
         onsets = figures.onsets(pts)
-        self.assertIn("| 0.2 | 3 | 4 (squares, f/4) | 3.5 | none |", onsets)
-        self.assertIn("| 0.3 | 2 | 3 (stripes, f/2) | 2.5 | none |", onsets)
+        self.assertIn("| 0.2 | 3 | 4 (squares, f/4; λ 3σ) | 3.5 | none |", onsets)
+        self.assertIn("| 0.3 | 2 | 3 (stripes, f/2; λ 3σ) | 2.5 | none |", onsets)
 
     def test_onsets_from_a_column_with_points_not_finished(self):
         """Reference, by hand: the edge is bounded by the finished points, and every unfinished
@@ -92,9 +92,9 @@ class Tables(unittest.TestCase):
             pts[i] = point("frictional", i, q.p.Gamma, q.p.fstar, "flat", state="running")
         onsets = figures.onsets(pts)
         # f* 0.2: 2, 3 running; 4 flat; 5 stripes -> the neighbours 4 | 5
-        self.assertIn("| 0.2 | 4 | 5 (stripes, f/2) | 4.5 | 2, 3 |", onsets)
+        self.assertIn("| 0.2 | 4 | 5 (stripes, f/2; λ 3σ) | 4.5 | 2, 3 |", onsets)
         # f* 0.3: 2, 3 running; 4 squares -> at most 4
-        self.assertIn("| 0.3 | – | 4 (squares, f/2) | ≤ 4 | 2, 3 |", onsets)
+        self.assertIn("| 0.3 | – | 4 (squares, f/2; λ 3σ) | ≤ 4 | 2, 3 |", onsets)
         # f* 0.4: 2 flat, 3 running, 4 flat, 5 flat -> no pattern; the flat layer reaches 5
         self.assertIn("| 0.4 | 5 | – | > 5 | 3 |", onsets)
         # f* 0.5: 2, 3, 4 running, 5 flat
@@ -103,7 +103,20 @@ class Tables(unittest.TestCase):
         pts[10] = point("frictional", 10, 4.0, 0.4, "flat", state="running")
         pts[14] = point("frictional", 14, 5.0, 0.4, "stripes")
         # f* 0.4: 2, 3 flat, 4 running, 5 stripes -> between 3 and 5
-        self.assertIn("| 0.4 | 3 | 5 (stripes, f/2) | 3–5 | 4 |", figures.onsets(pts))
+        self.assertIn("| 0.4 | 3 | 5 (stripes, f/2; λ 3σ) | 3–5 | 4 |", figures.onsets(pts))
+
+    def test_the_first_patterned_point_says_how_strong_and_how_long(self):
+        """Reference, by hand: a box-scale mode (lambda 9.7 in a 10-sigma box: 1.06 spots < 7,
+        box-limited) of envelope amplitude 0.24 sigma is labelled with its dagger, wavelength and
+        amplitude, so that it reads differently from a standing wave at the onset."""
+        pts = [point("frictional", 0, 2.0, 0.3, "stripes", wavelength=9.7, amplitude=0.2437),
+               point("frictional", 1, 2.5, 0.3, "disordered", wavelength=2.8, amplitude=1.12)]
+        self.assertIn("| 0.3 | – | 2 (stripes†, f/2; λ 10σ; amplitude 0.24σ) | ≤ 2 | none |", figures.onsets(pts))
+        self.assertEqual(figures.flat_amplitudes(pts), "")
+        pts += [point("frictional", 2, 2.0, 0.4, "flat", response="", amplitude=0.131),
+                point("frictional", 3, 2.5, 0.4, "flat", response="", amplitude=0.486),
+                point("frictional", 4, 3.0, 0.4, "flat", response="", amplitude=9.0, state="running")]
+        self.assertEqual(figures.flat_amplitudes(pts), "; the flat points' own: 0.13–0.49σ")
 
 
 class BoxLimited(unittest.TestCase):
