@@ -552,10 +552,12 @@ def onsets(points: Sequence[Point]) -> List[str]:
             label = "–"
         else:
             resp = f", {first.response}" if first.response else ""
-            size = "; ".join(x for x in (f"λ {first.wavelength:.0f}σ" if first.wavelength else "",
-                                         f"amplitude {first.amplitude:.2f}σ" if first.amplitude else "") if x)
-            label = (f"{first.p.Gamma:g} ({first.pattern}{BOX_LIMITED if first.box_limited else ''}{resp}"
-                     + (f"; {size}" if size else "") + ")")
+            parts = [f"{first.pattern}{BOX_LIMITED if first.box_limited else ''}{resp}"]
+            if first.wavelength:
+                parts.append(f"λ {first.wavelength:.0f}σ")
+            if first.amplitude:
+                parts.append(f"amplitude {first.amplitude:.2f}σ")
+            label = f"{first.p.Gamma:g} ({'; '.join(parts)})"
             if last_flat is None:
                 edge = f"≤ {first.p.Gamma:g}"
             elif any(g > last_flat for g in missing):  # unfinished between the two
